@@ -88,6 +88,7 @@ pub fn run(args: &Args, method: &dyn RgbToSpectrum) -> Result<()> {
         wavelengths_nm,
         alpha: input.alpha,
         rgb_space: Some(method.space()),
+        emissive: false,
     };
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::new(input.height as u64)

@@ -12,6 +12,7 @@ mod eval;
 mod info;
 mod method;
 mod output;
+mod render;
 mod spectral_exr;
 mod upsample;
 
@@ -35,6 +36,8 @@ enum Command {
     Bake(bake::Args),
     /// Convert an RGB image (PNG, JPEG, OpenEXR) to a spectral OpenEXR image.
     Convert(convert::Args),
+    /// Render a scene spectrally (path tracing; the paper's figures are in scenes/).
+    Render(render::Args),
     /// Measure how close constructed spectra come to measured ones.
     Eval(eval::Args),
     /// Version, base set sizes and defaults.
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Upsample(a) => upsample::run(a),
         Command::Bake(a) => bake::run(a),
         Command::Convert(a) => convert::command(&a),
+        Command::Render(a) => render::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Info(a) => info::run(a),
         Command::Bench(a) => bench::run(a),

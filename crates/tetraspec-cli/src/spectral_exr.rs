@@ -75,6 +75,27 @@ pub fn reflective_channel_name(wavelength_nm: f64) -> String {
     format!("T.{}nm", format!("{wavelength_nm:.6}").replace('.', ","))
 }
 
+/// The name of the emissive (unpolarised, Stokes S0) channel at `wavelength_nm`:
+/// `S0.550,000000nm` for 550 nm.
+pub fn emissive_channel_name(wavelength_nm: f64) -> String {
+    format!("S0.{}", &reflective_channel_name(wavelength_nm)[2..])
+}
+
+/// The wavelength of a reflective (`T.`) or unpolarised emissive (`S0.`) band's channel name.
+#[cfg_attr(
+    not(test),
+    allow(dead_code, reason = "reading back is for tests and users of the module; no command reads yet")
+)]
+fn parse_band_channel_name(name: &str) -> Option<f64> {
+    match name.strip_prefix("S0.") {
+        Some(rest) => parse_reflective_channel_name(&format!("T.{rest}")),
+        None => parse_reflective_channel_name(name),
+    }
+}
+
+/// The units an emissive image states in its `emissiveUnits` attribute.
+pub const EMISSIVE_UNITS: &str = "W.m^-2.sr^-1";
+
 /// The wavelength in nm of a reflective channel name (`T.<value><prefix><m|Hz>`), `None` for
 /// any other channel (RGB, alpha, emissive `S0.`, bi-spectral `T.<a>nm.<b>nm`).
 #[cfg_attr(
@@ -166,6 +187,9 @@ pub struct Layout {
     pub alpha: bool,
     /// The working space of the `R`, `G`, `B` channels, written as `chromaticities`.
     pub rgb_space: Option<RgbSpace>,
+    /// Whether the bands are emitted radiance (`S0.` channels, in W m^-2 sr^-1 up to scale)
+    /// rather than reflectance (`T.` channels).
+    pub emissive: bool,
 }
 
 impl Layout {
@@ -211,8 +235,9 @@ pub struct Strip<'a> {
 /// Where each channel of the (name-sorted) channel list takes its value within a pixel.
 fn channel_plan(layout: &Layout) -> Vec<(String, usize)> {
     let n = layout.wavelengths_nm.len();
+    let name = if layout.emissive { emissive_channel_name } else { reflective_channel_name };
     let mut plan: Vec<(String, usize)> =
-        layout.wavelengths_nm.iter().enumerate().map(|(i, &w)| (reflective_channel_name(w), i)).collect();
+        layout.wavelengths_nm.iter().enumerate().map(|(i, &w)| (name(w), i)).collect();
     plan.extend([("R".to_string(), n), ("G".to_string(), n + 1), ("B".to_string(), n + 2)]);
     if layout.alpha {
         plan.push(("A".to_string(), n + 3));
@@ -240,6 +265,12 @@ fn header(layout: &Layout, plan: &[(String, usize)]) -> (Header, usize) {
         .own_attributes
         .other
         .insert(Text::from(LAYOUT_VERSION_ATTRIBUTE), AttributeValue::Text(Text::from(LAYOUT_VERSION)));
+    if layout.emissive {
+        header
+            .own_attributes
+            .other
+            .insert(Text::from("emissiveUnits"), AttributeValue::Text(Text::from(EMISSIVE_UNITS)));
+    }
     if let Some(space) = layout.rgb_space {
         let v = |c: tetraspec::color::Chromaticity| Vec2(c.x as f32, c.y as f32);
         let [r, g, b] = space.primaries();
@@ -418,10 +449,10 @@ pub fn read(path: &Path) -> Result<SpectralImage> {
     let mut bands: Vec<(f64, usize)> = channels
         .iter()
         .enumerate()
-        .filter_map(|(i, c)| parse_reflective_channel_name(&c.name.to_string()).map(|w| (w, i)))
+        .filter_map(|(i, c)| parse_band_channel_name(&c.name.to_string()).map(|w| (w, i)))
         .collect();
     if bands.is_empty() {
-        bail!("{}: not a reflective spectral image (no T.<wavelength>nm channel)", path.display());
+        bail!("{}: not a spectral image (no T.<wavelength>nm or S0.<wavelength>nm channel)", path.display());
     }
     bands.sort_by(|a, b| a.0.total_cmp(&b.0));
     let n = bands.len();
@@ -501,6 +532,7 @@ mod tests {
             wavelengths_nm: vec![400.0, 500.5, 600.0],
             alpha,
             rgb_space: Some(RgbSpace::Srgb),
+            emissive: false,
         }
     }
 

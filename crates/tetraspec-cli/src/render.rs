@@ -1,0 +1,208 @@
+//! `tetraspec render`: spectral path tracing of a TOML scene (docs/scenes.md).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
+use tetraspec::color::{RgbSpace, srgb_encode};
+use tetraspec_render::film::{Bands, Image};
+use tetraspec_render::scene::file;
+
+use crate::output::{check_writable, outln, write_file_atomically};
+use crate::spectral_exr::{self, Layout};
+
+/// Render a scene spectrally (path tracing, four wavelengths per path).
+#[derive(Parser, Debug)]
+pub struct Args {
+    /// The scene file (TOML; see docs/scenes.md).
+    pub scene: PathBuf,
+    /// Output PNG (sRGB-encoded, 8 bits per channel).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Also write an OpenEXR image of linear sRGB.
+    #[arg(long)]
+    pub exr: Option<PathBuf>,
+    /// Also write a spectral OpenEXR of the emissive layout of Fichet et al. 2021.
+    #[arg(long)]
+    pub spectral_exr: Option<PathBuf>,
+    /// Number of bands of the spectral OpenEXR over 380-780 nm.
+    #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..=400))]
+    pub bands: u32,
+    /// Samples per pixel (default: the scene's).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub spp: Option<u32>,
+    /// Image size WIDTHxHEIGHT (default: the scene's).
+    #[arg(long, value_parser = parse_resolution)]
+    pub resolution: Option<(u32, u32)>,
+    /// Longest path in segments: 1 sees emitters, 2 adds direct light (default: the scene's).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub max_depth: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Seed of the random numbers (default: the scene's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Exposure of the PNG in stops (the linear values times 2^exposure).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+    /// Print the timing and the image's mean linear sRGB as JSON on stdout when done.
+    #[arg(long)]
+    pub json: bool,
+    /// Overwrite output files that exist.
+    #[arg(long)]
+    pub force: bool,
+}
+
+fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
+    let (w, h) =
+        s.split_once(['x', 'X']).ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, like 512x384"))?;
+    let n =
+        |v: &str| {
+            v.trim().parse::<u32>().ok().filter(|&v| (1..=file::MAX_RESOLUTION).contains(&v)).ok_or_else(
+                || format!("`{s}`: sides must be whole numbers from 1 to {}", file::MAX_RESOLUTION),
+            )
+        };
+    Ok((n(w)?, n(h)?))
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<()> {
+    let outputs = [&args.output, &args.exr, &args.spectral_exr];
+    if outputs.iter().all(|o| o.is_none()) && !args.json {
+        bail!("nothing to write: give -o FILE.png, --exr FILE, --spectral-exr FILE or --json");
+    }
+    for o in outputs.into_iter().flatten() {
+        check_writable(o, args.force)?;
+    }
+    let mut scene = file::read(&args.scene)?;
+    let s = scene.settings_mut();
+    if let Some(v) = args.spp {
+        s.spp = v;
+    }
+    if let Some(v) = args.max_depth {
+        s.max_depth = v;
+    }
+    if let Some(v) = args.seed {
+        s.seed = v;
+    }
+    if let Some((w, h)) = args.resolution {
+        let c = scene.camera();
+        let c = c.with_resolution(w, h);
+        scene.set_camera(c);
+    }
+    let (w, h) = (scene.camera().width() as usize, scene.camera().height() as usize);
+    let bands = args.spectral_exr.as_ref().map(|_| Bands { count: args.bands as usize });
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0) as usize)
+        .build()
+        .context("cannot start the worker threads")?;
+    let bar = if std::io::stderr().is_terminal() {
+        ProgressBar::new((w * h) as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} rendering {pos}/{len} pixels [{bar:40}] {eta}")
+            .expect("valid template"),
+    );
+    let start = Instant::now();
+    let image = pool.install(|| tetraspec_render::render::render(&scene, bands, &|n| bar.set_position(n)));
+    let wall = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+
+    if let Some(p) = &args.output {
+        write_png(p, &image, args.exposure, args.force)?;
+    }
+    if let Some(p) = &args.exr {
+        write_exr(p, &image, args.force)?;
+    }
+    if let Some(p) = &args.spectral_exr {
+        write_spectral(p, &image, args.force)?;
+    }
+    if args.json {
+        let spp = scene.settings().spp;
+        let samples = (w * h) as f64 * f64::from(spp);
+        let json = serde_json::json!({
+            "wall_s": wall,
+            "samples_per_s": samples / wall.max(1e-9),
+            "spp": spp,
+            "width": w,
+            "height": h,
+            "threads": pool.current_num_threads(),
+            "mean_linear_srgb": image.mean_linear_srgb(),
+        });
+        outln!("{json}");
+    }
+    Ok(())
+}
+
+fn write_png(path: &std::path::Path, image: &Image, exposure: f32, force: bool) -> Result<()> {
+    let k = 2f32.powf(exposure);
+    let bytes: Vec<u8> = image
+        .linear_srgb()
+        .iter()
+        .flat_map(|p| p.map(|v| (srgb_encode(f64::from((v * k).clamp(0.0, 1.0))) * 255.0).round() as u8))
+        .collect();
+    write_file_atomically(path, force, |out| {
+        use image::ImageEncoder;
+        image::codecs::png::PngEncoder::new(out)
+            .write_image(&bytes, image.width as u32, image.height as u32, image::ExtendedColorType::Rgb8)
+            .map_err(|e| crate::output::WriteFailure(format!("{}: write failed: {e}", path.display())).into())
+    })
+}
+
+fn write_exr(path: &std::path::Path, image: &Image, force: bool) -> Result<()> {
+    use exr::prelude::{Image as ExrImage, SpecificChannels, WritableImage};
+    let rgb = image.linear_srgb();
+    let w = image.width;
+    let exr_image = ExrImage::from_channels(
+        (image.width, image.height),
+        SpecificChannels::rgb(|p: exr::math::Vec2<usize>| {
+            let v = rgb[p.y() * w + p.x()];
+            (v[0], v[1], v[2])
+        }),
+    );
+    write_file_atomically(path, force, |out| {
+        exr_image
+            .write()
+            .to_buffered(out)
+            .map_err(|e| crate::output::WriteFailure(format!("{}: write failed: {e}", path.display())).into())
+    })
+}
+
+fn write_spectral(path: &std::path::Path, image: &Image, force: bool) -> Result<()> {
+    let Some((bands, data)) = &image.spectral else { bail!("the render kept no spectral bands") };
+    let rgb = image.linear_srgb();
+    let layout = Layout {
+        width: image.width,
+        height: image.height,
+        wavelengths_nm: (0..bands.count).map(|i| f64::from(bands.centre(i))).collect(),
+        alpha: false,
+        rgb_space: Some(RgbSpace::Srgb),
+        emissive: true,
+    };
+    let n = bands.count;
+    let stride = layout.values_per_pixel();
+    spectral_exr::write_file(
+        path,
+        force,
+        &layout,
+        |strip| {
+            for j in 0..strip.lines {
+                for x in 0..strip.width {
+                    let i = (strip.first_line + j) * strip.width + x;
+                    let o = &mut strip.values[(j * strip.width + x) * stride..][..stride];
+                    o[..n].copy_from_slice(&data[i * n..(i + 1) * n]);
+                    o[n..n + 3].copy_from_slice(&rgb[i]);
+                }
+            }
+            Ok(())
+        },
+        |_| {},
+    )
+}

@@ -1,0 +1,762 @@
+//! The TOML scene format (documented in `docs/scenes.md`).
+//!
+//! Errors name the file, the line, and the field: unknown fields, wrong types and bad numbers
+//! are caught while parsing (with the line of the offending value), everything else (a
+//! missing texture, an unknown material, a negative radius) while building, with the line of
+//! the table it is in.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
+use serde::Deserialize;
+use tetraspec::color::hex_to_linear_srgb;
+use tetraspec::methods::RgbToSpectrum;
+use toml::Spanned;
+
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::geometry::{Disk, Primitive, Quad, Shape, Sphere, Triangle};
+use crate::material::{Grating, Material, Metal, Reflectance};
+use crate::scene::{EmitterSpec, Scene, Settings};
+use crate::spectral::{self, Spd};
+use crate::texture::Texture;
+
+/// Largest image side accepted.
+pub const MAX_RESOLUTION: u32 = 16384;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    #[serde(default)]
+    render: Option<Spanned<RenderSpec>>,
+    camera: Spanned<CameraSpec>,
+    #[serde(default)]
+    background: Option<Spanned<EmissionSpec>>,
+    #[serde(default)]
+    materials: HashMap<String, Spanned<MaterialSpec>>,
+    #[serde(default)]
+    shapes: Vec<Spanned<ShapeSpec>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RenderSpec {
+    width: Option<u32>,
+    height: Option<u32>,
+    spp: Option<u32>,
+    max_depth: Option<u32>,
+    rr_depth: Option<u32>,
+    seed: Option<u64>,
+    table: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraSpec {
+    position: [f32; 3],
+    look_at: [f32; 3],
+    #[serde(default = "default_up")]
+    up: [f32; 3],
+    fov: f32,
+}
+
+fn default_up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EmissionSpec {
+    illuminant: Option<String>,
+    blackbody: Option<f64>,
+    rgb: Option<[f32; 3]>,
+    spectrum: Option<String>,
+    #[serde(default = "one")]
+    scale: f32,
+    #[serde(default)]
+    two_sided: bool,
+}
+
+fn one() -> f32 {
+    1.0
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase")]
+enum MaterialType {
+    Diffuse,
+    Mirror,
+    Conductor,
+    Grating,
+    Black,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialSpec {
+    #[serde(rename = "type")]
+    kind: MaterialType,
+    rgb: Option<[f32; 3]>,
+    hex: Option<String>,
+    reflectance: Option<f32>,
+    spectrum: Option<String>,
+    texture: Option<String>,
+    metal: Option<String>,
+    pitch_um: Option<f32>,
+    pit_depth_nm: Option<f32>,
+    duty: Option<f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase")]
+enum ShapeType {
+    Rectangle,
+    Cube,
+    Sphere,
+    Disk,
+    Mesh,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum Scale {
+    Uniform(f32),
+    Axes([f32; 3]),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShapeSpec {
+    #[serde(rename = "type")]
+    kind: ShapeType,
+    material: Option<String>,
+    emission: Option<EmissionSpec>,
+    to_world: Option<[[f32; 4]; 4]>,
+    translate: Option<[f32; 3]>,
+    rotate_x: Option<f32>,
+    rotate_y: Option<f32>,
+    rotate_z: Option<f32>,
+    scale: Option<Scale>,
+    center: Option<[f32; 3]>,
+    radius: Option<f32>,
+    normal: Option<[f32; 3]>,
+    inner_radius: Option<f32>,
+    file: Option<String>,
+}
+
+/// Reads a scene file; relative paths in it are relative to its folder.
+pub fn read(path: &Path) -> Result<Scene> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+    parse(&text, path)
+}
+
+/// Parses a scene from its text; `path` names it in errors and anchors relative paths.
+pub fn parse(text: &str, path: &Path) -> Result<Scene> {
+    let ctx = Context { text, path, dir: path.parent().map(Path::to_path_buf).unwrap_or_default() };
+    let file: SceneFile = toml::from_str(text).map_err(|e| ctx.parse_error(&e))?;
+    ctx.build(file)
+}
+
+struct Context<'a> {
+    text: &'a str,
+    path: &'a Path,
+    dir: PathBuf,
+}
+
+impl Context<'_> {
+    fn line_of(&self, byte: usize) -> usize {
+        self.text[..byte.min(self.text.len())].bytes().filter(|&b| b == b'\n').count() + 1
+    }
+
+    fn err(&self, message: String) -> Error {
+        Error::Scene { path: self.path.display().to_string(), message }
+    }
+
+    /// An error at the table spanning `span`, in field `field`.
+    fn at(
+        &self,
+        span: &std::ops::Range<usize>,
+        table: &str,
+        field: &str,
+        message: impl std::fmt::Display,
+    ) -> Error {
+        let line = self.line_of(span.start);
+        let place = if field.is_empty() { table.to_string() } else { format!("{table}.{field}") };
+        self.err(format!("line {line}: {place}: {message}"))
+    }
+
+    fn parse_error(&self, e: &toml::de::Error) -> Error {
+        let message = e.message().trim().to_string();
+        match e.span() {
+            Some(span) => {
+                let line = self.line_of(span.start);
+                let text_line = self.text.lines().nth(line - 1).unwrap_or("");
+                let field = text_line
+                    .split('=')
+                    .next()
+                    .map(str::trim)
+                    .filter(|k| text_line.contains('=') && !k.is_empty());
+                match field {
+                    Some(f) => self.err(format!("line {line}: field `{f}`: {message}")),
+                    None => self.err(format!("line {line}: {message}")),
+                }
+            }
+            None => self.err(message),
+        }
+    }
+
+    fn resolve(&self, p: &str) -> PathBuf {
+        let p = Path::new(p);
+        if p.is_absolute() { p.to_path_buf() } else { self.dir.join(p) }
+    }
+
+    fn build(&self, file: SceneFile) -> Result<Scene> {
+        let (render, rspan) = match file.render {
+            Some(r) => {
+                let span = r.span();
+                (r.into_inner(), span)
+            }
+            None => (RenderSpec::default(), 0..0),
+        };
+        let defaults = Settings::default();
+        let settings = Settings {
+            spp: render.spp.unwrap_or(defaults.spp),
+            max_depth: render.max_depth.unwrap_or(defaults.max_depth),
+            rr_depth: render.rr_depth.unwrap_or(defaults.rr_depth),
+            seed: render.seed.unwrap_or(defaults.seed),
+        };
+        let (width, height) = (render.width.unwrap_or(256), render.height.unwrap_or(256));
+        for (field, v, lo) in [
+            ("spp", settings.spp, 1),
+            ("max_depth", settings.max_depth, 1),
+            ("width", width, 1),
+            ("height", height, 1),
+        ] {
+            if v < lo {
+                return Err(self.at(&rspan, "render", field, format!("must be at least {lo}")));
+            }
+        }
+        if width > MAX_RESOLUTION || height > MAX_RESOLUTION {
+            return Err(self.at(
+                &rspan,
+                "render",
+                "width",
+                format!("the image may be at most {MAX_RESOLUTION} pixels on a side"),
+            ));
+        }
+        let table: Arc<dyn RgbToSpectrum> = match &render.table {
+            Some(t) => Arc::new(
+                tetraspec::grid::Grid::read(&self.resolve(t))
+                    .map_err(|e| self.at(&rspan, "render", "table", e))?,
+            ),
+            None => Arc::new(tetraspec::grid::DEFAULT_SRGB.clone()),
+        };
+
+        let cspan = file.camera.span();
+        let cam = file.camera.into_inner();
+        let (position, look_at, up) = (vec3(cam.position), vec3(cam.look_at), vec3(cam.up));
+        if !(cam.fov > 0.0 && cam.fov < 180.0) {
+            return Err(self.at(&cspan, "camera", "fov", "must be between 0 and 180 degrees"));
+        }
+        if !position.is_finite() || !look_at.is_finite() || (look_at - position).length() == 0.0 {
+            return Err(self.at(&cspan, "camera", "look_at", "must be a point other than the position"));
+        }
+        if (look_at - position).cross(up).length() < 1e-6 * (look_at - position).length() {
+            return Err(self.at(&cspan, "camera", "up", "must not be parallel to the viewing direction"));
+        }
+        let camera = Camera::new(position, look_at, up, cam.fov, width, height);
+
+        let background = match file.background {
+            Some(b) => {
+                let span = b.span();
+                Some(self.emission(&b.into_inner(), &span, "background", table.as_ref())?.0)
+            }
+            None => None,
+        };
+
+        let mut names: Vec<&String> = file.materials.keys().collect();
+        names.sort();
+        let mut materials = Vec::new();
+        let mut index = HashMap::new();
+        for name in names {
+            let spec = &file.materials[name];
+            let m = self.material(spec.get_ref(), &spec.span(), &format!("materials.{name}"), &table)?;
+            index.insert(name.clone(), materials.len() as u32);
+            materials.push(m);
+        }
+        let black = materials.len() as u32;
+        materials.push(Material::Black);
+
+        let mut prims = Vec::new();
+        let mut emitters = Vec::new();
+        for (i, spanned) in file.shapes.iter().enumerate() {
+            let span = spanned.span();
+            let s = spanned.get_ref();
+            let table_name = format!("shapes[{i}]");
+            let material = match &s.material {
+                Some(m) => *index.get(m).ok_or_else(|| {
+                    self.at(&span, &table_name, "material", format!("no material named `{m}` in [materials]"))
+                })?,
+                None if s.emission.is_some() => black,
+                None => {
+                    return Err(self.at(
+                        &span,
+                        &table_name,
+                        "material",
+                        "missing (every shape that does not emit needs one)",
+                    ));
+                }
+            };
+            if matches!(materials[material as usize], Material::Grating(_))
+                && !matches!(s.kind, ShapeType::Disk)
+            {
+                return Err(self.at(
+                    &span,
+                    &table_name,
+                    "material",
+                    "a grating's tracks are around a disk's centre: use it on a disk",
+                ));
+            }
+            let first = prims.len();
+            for shape in self.shapes(s, &span, &table_name)? {
+                prims.push(Primitive { shape, material, emitter: None });
+            }
+            if let Some(e) = &s.emission {
+                let (radiance, two_sided) =
+                    self.emission(e, &span, &format!("{table_name}.emission"), table.as_ref())?;
+                for p in first..prims.len() {
+                    emitters.push(EmitterSpec { primitive: p, radiance: radiance.clone(), two_sided });
+                }
+            }
+        }
+        if prims.is_empty() {
+            return Err(self.err("the scene has no [[shapes]]".into()));
+        }
+        Ok(Scene::new(prims, materials, emitters, background, camera, settings))
+    }
+
+    fn reflectance(
+        &self,
+        m: &MaterialSpec,
+        span: &std::ops::Range<usize>,
+        name: &str,
+        table: &Arc<dyn RgbToSpectrum>,
+        default: Option<f32>,
+    ) -> Result<Reflectance> {
+        let given = [
+            m.rgb.is_some(),
+            m.hex.is_some(),
+            m.reflectance.is_some(),
+            m.spectrum.is_some(),
+            m.texture.is_some(),
+        ];
+        match given.iter().filter(|&&g| g).count() {
+            0 => {
+                return default.map(|v| Reflectance::Spectrum(Spd::constant(v))).ok_or_else(|| {
+                    self.at(span, name, "", "needs one of `rgb`, `hex`, `reflectance`, `spectrum`, `texture`")
+                });
+            }
+            1 => {}
+            _ => {
+                return Err(self.at(
+                    span,
+                    name,
+                    "",
+                    "give only one of `rgb`, `hex`, `reflectance`, `spectrum`, `texture`",
+                ));
+            }
+        }
+        if let Some(rgb) = m.rgb {
+            if rgb.iter().any(|v| !v.is_finite() || *v < 0.0) {
+                return Err(self.at(span, name, "rgb", "components must be finite and not negative"));
+            }
+            return Ok(Reflectance::from_rgb(rgb, table.as_ref()));
+        }
+        if let Some(hex) = &m.hex {
+            let rgb = hex_to_linear_srgb(hex).map_err(|e| self.at(span, name, "hex", e))?;
+            return Ok(Reflectance::from_rgb(rgb.map(|v| v as f32), table.as_ref()));
+        }
+        if let Some(v) = m.reflectance {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(self.at(span, name, "reflectance", "must be between 0 and 1"));
+            }
+            return Ok(Reflectance::Spectrum(Spd::constant(v)));
+        }
+        if let Some(f) = &m.spectrum {
+            let s = self.spectrum_file(f, span, name, "spectrum")?;
+            if s.values().iter().any(|v| !(0.0..=1.0).contains(v)) {
+                return Err(self.at(
+                    span,
+                    name,
+                    "spectrum",
+                    format!("{f}: a reflectance must stay between 0 and 1"),
+                ));
+            }
+            return Ok(Reflectance::Spectrum(s));
+        }
+        let t = m.texture.as_deref().unwrap_or_default();
+        let texture = Texture::read(&self.resolve(t)).map_err(|e| self.at(span, name, "texture", e))?;
+        Ok(Reflectance::Texture { texture: Arc::new(texture), table: table.clone() })
+    }
+
+    fn spectrum_file(&self, f: &str, span: &std::ops::Range<usize>, name: &str, field: &str) -> Result<Spd> {
+        let t = tetraspec::spectrum::read_spectra_csv(&self.resolve(f))
+            .map_err(|e| self.at(span, name, field, e))?;
+        t.spectra
+            .first()
+            .map(Spd::from_spectrum)
+            .ok_or_else(|| self.at(span, name, field, format!("{f}: no spectrum in it")))
+    }
+
+    fn material(
+        &self,
+        m: &MaterialSpec,
+        span: &std::ops::Range<usize>,
+        name: &str,
+        table: &Arc<dyn RgbToSpectrum>,
+    ) -> Result<Material> {
+        let only = |allowed: &[&str]| -> Result<()> {
+            let present = [
+                ("rgb", m.rgb.is_some()),
+                ("hex", m.hex.is_some()),
+                ("reflectance", m.reflectance.is_some()),
+                ("spectrum", m.spectrum.is_some()),
+                ("texture", m.texture.is_some()),
+                ("metal", m.metal.is_some()),
+                ("pitch_um", m.pitch_um.is_some()),
+                ("pit_depth_nm", m.pit_depth_nm.is_some()),
+                ("duty", m.duty.is_some()),
+            ];
+            match present.iter().find(|(f, p)| *p && !allowed.contains(f)) {
+                Some((f, _)) => Err(self.at(span, name, f, "does not apply to this type of material")),
+                None => Ok(()),
+            }
+        };
+        let metal = |default: &str| -> Result<Metal> {
+            let n = m.metal.as_deref().unwrap_or(default);
+            Metal::named(n).ok_or_else(|| {
+                self.at(
+                    span,
+                    name,
+                    "metal",
+                    format!("unknown metal `{n}` (known: {})", Metal::NAMES.join(", ")),
+                )
+            })
+        };
+        const REFLECTANCES: [&str; 5] = ["rgb", "hex", "reflectance", "spectrum", "texture"];
+        Ok(match m.kind {
+            MaterialType::Diffuse => {
+                only(&REFLECTANCES)?;
+                Material::Diffuse(self.reflectance(m, span, name, table, None)?)
+            }
+            MaterialType::Mirror => {
+                only(&REFLECTANCES[..4])?;
+                match self.reflectance(m, span, name, table, Some(1.0))? {
+                    Reflectance::Spectrum(s) => Material::Mirror(s),
+                    Reflectance::Texture { .. } => unreachable!("textures are refused above"),
+                }
+            }
+            MaterialType::Conductor => {
+                only(&["metal"])?;
+                Material::Conductor(metal("aluminium")?)
+            }
+            MaterialType::Grating => {
+                only(&["metal", "pitch_um", "pit_depth_nm", "duty"])?;
+                let mut g = Grating::cd();
+                g.metal = metal("aluminium")?;
+                if let Some(p) = m.pitch_um {
+                    if !(p > 0.1 && p < 100.0) {
+                        return Err(self.at(
+                            span,
+                            name,
+                            "pitch_um",
+                            "must be between 0.1 and 100 micrometres",
+                        ));
+                    }
+                    g.pitch_nm = p * 1000.0;
+                }
+                if let Some(h) = m.pit_depth_nm {
+                    if !(0.0..10_000.0).contains(&h) {
+                        return Err(self.at(span, name, "pit_depth_nm", "must be between 0 and 10000 nm"));
+                    }
+                    g.pit_depth_nm = h;
+                }
+                if let Some(a) = m.duty {
+                    if !(a > 0.0 && a < 1.0) {
+                        return Err(self.at(span, name, "duty", "must be between 0 and 1"));
+                    }
+                    g.duty = a;
+                }
+                Material::Grating(Box::new(g))
+            }
+            MaterialType::Black => {
+                only(&[])?;
+                Material::Black
+            }
+        })
+    }
+
+    fn emission(
+        &self,
+        e: &EmissionSpec,
+        span: &std::ops::Range<usize>,
+        name: &str,
+        table: &dyn RgbToSpectrum,
+    ) -> Result<(Spd, bool)> {
+        let given = [e.illuminant.is_some(), e.blackbody.is_some(), e.rgb.is_some(), e.spectrum.is_some()];
+        if given.iter().filter(|&&g| g).count() != 1 {
+            return Err(self.at(
+                span,
+                name,
+                "",
+                "needs exactly one of `illuminant`, `blackbody`, `rgb`, `spectrum`",
+            ));
+        }
+        if !(e.scale.is_finite() && e.scale >= 0.0) {
+            return Err(self.at(span, name, "scale", "must be a finite number, not negative"));
+        }
+        let spd = if let Some(n) = &e.illuminant {
+            spectral::illuminant(n).map_err(|err| self.at(span, name, "illuminant", err))?
+        } else if let Some(k) = e.blackbody {
+            if !(500.0..=100_000.0).contains(&k) {
+                return Err(self.at(span, name, "blackbody", "temperature must be between 500 and 100000 K"));
+            }
+            spectral::blackbody(k)
+        } else if let Some(rgb) = e.rgb {
+            if rgb.iter().any(|v| !v.is_finite() || *v < 0.0) {
+                return Err(self.at(span, name, "rgb", "components must be finite and not negative"));
+            }
+            rgb_emission(rgb, table)
+        } else {
+            let f = e.spectrum.as_deref().unwrap_or_default();
+            let s = self.spectrum_file(f, span, name, "spectrum")?;
+            if s.values().iter().any(|v| *v < 0.0) {
+                return Err(self.at(span, name, "spectrum", format!("{f}: radiance must not be negative")));
+            }
+            s
+        };
+        Ok((spd.scaled(e.scale), e.two_sided))
+    }
+
+    fn transform(&self, s: &ShapeSpec, span: &std::ops::Range<usize>, name: &str) -> Result<Affine3A> {
+        let convenience = s.translate.is_some()
+            || s.rotate_x.is_some()
+            || s.rotate_y.is_some()
+            || s.rotate_z.is_some()
+            || s.scale.is_some();
+        let m = if let Some(m) = s.to_world {
+            if convenience {
+                return Err(self.at(
+                    span,
+                    name,
+                    "to_world",
+                    "give either `to_world` or translate/rotate/scale, not both",
+                ));
+            }
+            if m[3] != [0.0, 0.0, 0.0, 1.0] {
+                return Err(self.at(
+                    span,
+                    name,
+                    "to_world",
+                    "the last row must be [0, 0, 0, 1] (an affine transform)",
+                ));
+            }
+            let col = |j: usize| Vec3A::new(m[0][j], m[1][j], m[2][j]);
+            Affine3A { matrix3: Mat3A::from_cols(col(0), col(1), col(2)), translation: col(3) }
+        } else {
+            let scale = match s.scale {
+                None => Vec3::ONE,
+                Some(Scale::Uniform(k)) => Vec3::splat(k),
+                Some(Scale::Axes(a)) => Vec3::from(a),
+            };
+            let rot = glam::Quat::from_rotation_z(s.rotate_z.unwrap_or(0.0).to_radians())
+                * glam::Quat::from_rotation_y(s.rotate_y.unwrap_or(0.0).to_radians())
+                * glam::Quat::from_rotation_x(s.rotate_x.unwrap_or(0.0).to_radians());
+            Affine3A::from_scale_rotation_translation(scale, rot, Vec3::from(s.translate.unwrap_or([0.0; 3])))
+        };
+        let det = m.matrix3.determinant();
+        if !det.is_finite() || det.abs() < 1e-12 || !m.translation.is_finite() {
+            return Err(self.at(span, name, "to_world", "the transform must be finite and invertible"));
+        }
+        Ok(m)
+    }
+
+    fn shapes(&self, s: &ShapeSpec, span: &std::ops::Range<usize>, name: &str) -> Result<Vec<Shape>> {
+        let fields_for = |allowed: &[&str]| -> Result<()> {
+            let present = [
+                ("to_world", s.to_world.is_some()),
+                ("translate", s.translate.is_some()),
+                ("rotate_x", s.rotate_x.is_some()),
+                ("rotate_y", s.rotate_y.is_some()),
+                ("rotate_z", s.rotate_z.is_some()),
+                ("scale", s.scale.is_some()),
+                ("center", s.center.is_some()),
+                ("radius", s.radius.is_some()),
+                ("normal", s.normal.is_some()),
+                ("inner_radius", s.inner_radius.is_some()),
+                ("file", s.file.is_some()),
+            ];
+            match present.iter().find(|(f, p)| *p && !allowed.contains(f)) {
+                Some((f, _)) => Err(self.at(span, name, f, "does not apply to this type of shape")),
+                None => Ok(()),
+            }
+        };
+        const TRANSFORM: [&str; 6] = ["to_world", "translate", "rotate_x", "rotate_y", "rotate_z", "scale"];
+        let need = |v: Option<f32>, field: &str| -> Result<f32> {
+            let v = v.ok_or_else(|| self.at(span, name, field, "missing"))?;
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(self.at(span, name, field, "must be a positive number"))
+            }
+        };
+        let point = |v: Option<[f32; 3]>, field: &str| -> Result<Vec3A> {
+            let p = vec3(v.ok_or_else(|| self.at(span, name, field, "missing"))?);
+            if p.is_finite() { Ok(p) } else { Err(self.at(span, name, field, "must be finite")) }
+        };
+        match s.kind {
+            ShapeType::Rectangle => {
+                fields_for(&TRANSFORM)?;
+                let m = self.transform(s, span, name)?;
+                let c =
+                    [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| Vec3A::new(x, y, 0.0));
+                let uv = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
+                Ok(quad(&m, c, uv))
+            }
+            ShapeType::Cube => {
+                fields_for(&TRANSFORM)?;
+                let m = self.transform(s, span, name)?;
+                let mut out = Vec::new();
+                for axis in 0..3 {
+                    for sign in [-1.0f32, 1.0] {
+                        // Face on the plane x_axis = sign, corners counter-clockwise seen from outside.
+                        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+                        let corner = |u: f32, v: f32| {
+                            let mut p = [0.0; 3];
+                            p[axis] = sign;
+                            p[a] = u;
+                            p[b] = v * sign;
+                            Vec3A::from(p)
+                        };
+                        let c = [corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)];
+                        let uv = [
+                            Vec2::new(0.0, 0.0),
+                            Vec2::new(1.0, 0.0),
+                            Vec2::new(1.0, 1.0),
+                            Vec2::new(0.0, 1.0),
+                        ];
+                        out.extend(quad(&m, c, uv));
+                    }
+                }
+                Ok(out)
+            }
+            ShapeType::Sphere => {
+                fields_for(&["center", "radius"])?;
+                Ok(vec![Shape::Sphere(Sphere {
+                    centre: point(s.center, "center")?,
+                    radius: need(s.radius, "radius")?,
+                })])
+            }
+            ShapeType::Disk => {
+                fields_for(&["center", "radius", "normal", "inner_radius"])?;
+                let radius = need(s.radius, "radius")?;
+                let inner_radius = s.inner_radius.unwrap_or(0.0);
+                if !(inner_radius >= 0.0 && inner_radius < radius) {
+                    return Err(self.at(
+                        span,
+                        name,
+                        "inner_radius",
+                        "must be at least 0 and less than `radius`",
+                    ));
+                }
+                let normal = point(s.normal.or(Some([0.0, 1.0, 0.0])), "normal")?;
+                let normal = normal
+                    .try_normalize()
+                    .ok_or_else(|| self.at(span, name, "normal", "must not be zero"))?;
+                Ok(vec![Shape::Disk(Disk {
+                    centre: point(s.center, "center")?,
+                    normal,
+                    radius,
+                    inner_radius,
+                })])
+            }
+            ShapeType::Mesh => {
+                let mut allowed = TRANSFORM.to_vec();
+                allowed.push("file");
+                fields_for(&allowed)?;
+                let m = self.transform(s, span, name)?;
+                let file = s.file.as_deref().ok_or_else(|| self.at(span, name, "file", "missing"))?;
+                self.mesh(&self.resolve(file), &m)
+                    .map_err(|e| self.at(span, name, "file", format!("{file}: {e}")))
+            }
+        }
+    }
+
+    fn mesh(&self, path: &Path, m: &Affine3A) -> std::result::Result<Vec<Shape>, String> {
+        let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
+        let (models, _) = tobj::load_obj(path, &opts).map_err(|e| e.to_string())?;
+        let mut out = Vec::new();
+        for model in &models {
+            let mesh = &model.mesh;
+            let pos = |i: u32| {
+                let i = i as usize * 3;
+                Vec3A::new(mesh.positions[i], mesh.positions[i + 1], mesh.positions[i + 2])
+            };
+            let uv = |i: u32| {
+                let i = i as usize * 2;
+                mesh.texcoords.get(i..i + 2).map_or(Vec2::ZERO, |t| Vec2::new(t[0], t[1]))
+            };
+            for f in mesh.indices.chunks_exact(3) {
+                if f.iter().any(|&i| i as usize * 3 + 2 >= mesh.positions.len()) {
+                    return Err("a face refers to a vertex that is not there".into());
+                }
+                let p = [0, 1, 2].map(|k| m.transform_point3a(pos(f[k])));
+                if p.iter().any(|v| !v.is_finite()) {
+                    return Err("a vertex is not a finite point".into());
+                }
+                let t = Triangle::new(p, [0, 1, 2].map(|k| uv(f[k])));
+                if t.area() > 0.0 {
+                    out.push(Shape::Triangle(t));
+                }
+            }
+        }
+        if out.is_empty() {
+            return Err("no triangles in it".into());
+        }
+        Ok(out)
+    }
+}
+
+fn vec3(a: [f32; 3]) -> Vec3A {
+    Vec3A::from(a)
+}
+
+/// A transformed parallelogram (corners counter-clockwise about the local +z).
+fn quad(m: &Affine3A, c: [Vec3A; 4], uv: [Vec2; 4]) -> Vec<Shape> {
+    let p = c.map(|v| m.transform_point3a(v));
+    // A mirroring transform flips the winding; keep the normal the transform gives +z.
+    let q = if m.matrix3.determinant() < 0.0 {
+        Quad::new(p[0], p[3] - p[0], p[1] - p[0], [uv[0], uv[3], uv[1]])
+    } else {
+        Quad::new(p[0], p[1] - p[0], p[3] - p[0], [uv[0], uv[1], uv[3]])
+    };
+    vec![Shape::Quad(q)]
+}
+
+/// An RGB emission as pbrt-v4 (`RGBIlluminantSpectrum`) and Mitsuba 3 make it:
+/// `scale x upsampled(rgb / scale) x D65`, with `scale = 2 max(rgb)` so that the upsampled
+/// reflectance stays well inside the table's range; D65 at luminance 1.
+pub fn rgb_emission(rgb: [f32; 3], table: &dyn RgbToSpectrum) -> Spd {
+    let m = rgb.iter().copied().fold(0.0, f32::max);
+    if m <= 0.0 {
+        return Spd::constant(0.0);
+    }
+    let scale = 2.0 * m;
+    let mut r = [0.0; tetraspec::spectrum::SAMPLES];
+    table.spectrum(rgb.map(|v| v / scale), &mut r);
+    let d65 = spectral::illuminant("D65").expect("built in");
+    Spd::new(std::array::from_fn(|i| scale * r[i] * d65.values()[i]))
+}

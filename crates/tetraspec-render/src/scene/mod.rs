@@ -1,0 +1,255 @@
+//! A scene ready to render: geometry in a BVH, materials, emitters, camera and settings.
+//! [`file`] reads one from the TOML format of `docs/scenes.md`.
+
+pub mod file;
+
+use std::f32::consts::PI;
+
+use glam::{Vec2, Vec3A};
+
+use crate::camera::Camera;
+use crate::geometry::{Bvh, Hit, Primitive, Ray};
+use crate::material::Material;
+use crate::spectral::Spd;
+
+/// How to render.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Longest path, in segments: 1 sees emitters only, 2 adds direct light, and so on
+    /// (Mitsuba 3's `max_depth`).
+    pub max_depth: u32,
+    /// Paths longer than this many segments are continued with Russian roulette.
+    pub rr_depth: u32,
+    /// Seed of the random numbers.
+    pub seed: u64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings { spp: 64, max_depth: 8, rr_depth: 5, seed: 0 }
+    }
+}
+
+/// A light-emitting primitive.
+#[derive(Clone, Debug)]
+pub struct Emitter {
+    /// Its primitive, as the BVH orders them.
+    pub primitive: u32,
+    /// Emitted radiance.
+    pub radiance: Spd,
+    /// Whether it emits from both sides (otherwise along its normal only).
+    pub two_sided: bool,
+    area: f32,
+}
+
+/// A point sampled on an emitter, seen from a shading point.
+#[derive(Clone, Copy, Debug)]
+pub struct LightSample {
+    /// Unit direction from the shading point to the light point.
+    pub wi: Vec3A,
+    /// Distance to it.
+    pub distance: f32,
+    /// Density of the sample per solid angle at the shading point.
+    pub pdf: f32,
+    /// The emitter.
+    pub emitter: u32,
+}
+
+/// A scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    bvh: Bvh,
+    materials: Vec<Material>,
+    emitters: Vec<Emitter>,
+    /// Cumulative selection probabilities of the emitters (by emitted power).
+    light_cdf: Vec<f32>,
+    background: Option<Spd>,
+    camera: Camera,
+    settings: Settings,
+    epsilon: f32,
+}
+
+/// An emitter before the BVH is built: index into the primitive list given to [`Scene::new`].
+#[derive(Clone, Debug)]
+pub struct EmitterSpec {
+    /// Index of the primitive in the list.
+    pub primitive: usize,
+    /// Emitted radiance.
+    pub radiance: Spd,
+    /// Emits from both sides.
+    pub two_sided: bool,
+}
+
+impl Scene {
+    /// Assembles a scene; `prims[i].emitter` is set from `emitters`.
+    pub fn new(
+        mut prims: Vec<Primitive>,
+        materials: Vec<Material>,
+        emitters: Vec<EmitterSpec>,
+        background: Option<Spd>,
+        camera: Camera,
+        settings: Settings,
+    ) -> Self {
+        for (e, spec) in emitters.iter().enumerate() {
+            prims[spec.primitive].emitter = Some(e as u32);
+        }
+        let areas: Vec<f32> = emitters.iter().map(|e| prims[e.primitive].shape.area()).collect();
+        let bvh = Bvh::new(prims);
+        let mut where_now = vec![0u32; bvh.primitives().len()];
+        for i in 0..bvh.primitives().len() as u32 {
+            where_now[bvh.original_index(i) as usize] = i;
+        }
+        let emitters: Vec<Emitter> = emitters
+            .into_iter()
+            .zip(areas)
+            .map(|(s, area)| Emitter {
+                primitive: where_now[s.primitive],
+                radiance: s.radiance,
+                two_sided: s.two_sided,
+                area,
+            })
+            .collect();
+        let power: Vec<f32> = emitters
+            .iter()
+            .map(|e| e.area * e.radiance.luminance().max(1e-12) * if e.two_sided { 2.0 } else { 1.0 })
+            .collect();
+        let total: f32 = power.iter().sum();
+        let mut acc = 0.0;
+        let light_cdf = power
+            .iter()
+            .map(|p| {
+                acc += p / total;
+                acc
+            })
+            .collect();
+        let epsilon = 1e-5 * bvh.bounds().diagonal().max(1.0);
+        Scene { bvh, materials, emitters, light_cdf, background, camera, settings, epsilon }
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Changes the settings (from the command line, say).
+    pub fn settings_mut(&mut self) -> &mut Settings {
+        &mut self.settings
+    }
+
+    /// Replaces the camera (a new resolution, say).
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    /// Offset that keeps rays from hitting the surface they leave.
+    pub fn epsilon(&self) -> f32 {
+        self.epsilon
+    }
+
+    /// Radiance of rays that leave the scene.
+    pub fn background(&self) -> Option<&Spd> {
+        self.background.as_ref()
+    }
+
+    /// The nearest hit along `ray`.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        self.bvh.intersect(ray).map(|(t, i)| self.bvh.primitives()[i as usize].hit(ray, t, i))
+    }
+
+    /// Whether anything lies between `ray.origin` and distance `ray.t_max`.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.bvh.occluded(ray)
+    }
+
+    /// A primitive by the index a [`Hit`] carries.
+    #[inline]
+    pub fn primitive(&self, index: u32) -> &Primitive {
+        &self.bvh.primitives()[index as usize]
+    }
+
+    /// A material.
+    #[inline]
+    pub fn material(&self, index: u32) -> &Material {
+        &self.materials[index as usize]
+    }
+
+    /// An emitter.
+    #[inline]
+    pub fn emitter(&self, index: u32) -> &Emitter {
+        &self.emitters[index as usize]
+    }
+
+    /// Whether the scene has emitters to sample.
+    pub fn has_emitters(&self) -> bool {
+        !self.emitters.is_empty()
+    }
+
+    fn selection_probability(&self, e: usize) -> f32 {
+        self.light_cdf[e] - if e == 0 { 0.0 } else { self.light_cdf[e - 1] }
+    }
+
+    /// Samples a point on an emitter (chosen by power, then uniform over its area) as seen
+    /// from `x`; `None` if there is none or it faces away.
+    #[inline]
+    pub fn sample_light(&self, x: Vec3A, u_select: f32, u: Vec2) -> Option<LightSample> {
+        if self.emitters.is_empty() {
+            return None;
+        }
+        let e = self.light_cdf.partition_point(|&c| c <= u_select).min(self.emitters.len() - 1);
+        let em = &self.emitters[e];
+        let (p, n) = self.primitive(em.primitive).shape.sample_area(u);
+        let d = p - x;
+        let dist2 = d.length_squared();
+        let distance = dist2.sqrt();
+        let wi = d / distance;
+        let cos_l = -wi.dot(n);
+        if !(cos_l > 1e-7 || (em.two_sided && cos_l < -1e-7)) {
+            return None;
+        }
+        let pdf = self.selection_probability(e) / em.area * dist2 / cos_l.abs();
+        Some(LightSample { wi, distance, pdf, emitter: e as u32 })
+    }
+
+    /// The density [`Scene::sample_light`] has for reaching `hit` on emitter `e` from `x`,
+    /// per solid angle.
+    #[inline]
+    pub fn light_pdf(&self, e: u32, x: Vec3A, hit: &Hit, direction: Vec3A) -> f32 {
+        let em = &self.emitters[e as usize];
+        let cos_l = direction.dot(hit.normal).abs();
+        let dist2 = (hit.point - x).length_squared();
+        self.selection_probability(e as usize) / em.area * dist2 / cos_l.max(1e-12)
+    }
+}
+
+/// Power heuristic (beta = 2) weight of a strategy of density `a` against one of density `b`.
+#[inline]
+pub fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 > 0.0 { a2 / (a2 + b2) } else { 0.0 }
+}
+
+/// Cosine-weighted direction about +z, and its density.
+#[inline]
+pub fn cosine_hemisphere(u: Vec2) -> (Vec3A, f32) {
+    // Concentric map (Shirley and Chiu 1997) of the square to the disk, lifted to the hemisphere.
+    let a = 2.0 * u - Vec2::ONE;
+    let (r, phi) = if a == Vec2::ZERO {
+        (0.0, 0.0)
+    } else if a.x.abs() > a.y.abs() {
+        (a.x, PI / 4.0 * (a.y / a.x))
+    } else {
+        (a.y, PI / 2.0 - PI / 4.0 * (a.x / a.y))
+    };
+    let (x, y) = (r * phi.cos(), r * phi.sin());
+    let z = (1.0 - x * x - y * y).max(0.0).sqrt();
+    (Vec3A::new(x, y, z), z / PI)
+}

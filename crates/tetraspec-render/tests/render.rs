@@ -1,0 +1,271 @@
+//! Whole renders with known answers: furnaces, the grating equation, textures, determinism,
+//! and the Cornell box against Mitsuba 3.
+
+use std::path::Path;
+
+use tetraspec::color::{Lab, delta_e2000};
+use tetraspec_render::film::{Bands, Image};
+use tetraspec_render::render::render;
+use tetraspec_render::scene::{Scene, file};
+
+fn scene(text: &str) -> Scene {
+    file::parse(text, Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/inline.toml").as_path()).unwrap()
+}
+
+fn mean_y(img: &Image) -> f64 {
+    img.xyz.iter().map(|p| f64::from(p[1])).sum::<f64>() / img.xyz.len() as f64
+}
+
+/// Standard error of the per-pixel Y values' mean.
+fn stderr_y(img: &Image) -> f64 {
+    let m = mean_y(img);
+    let n = img.xyz.len() as f64;
+    let var = img.xyz.iter().map(|p| (f64::from(p[1]) - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (var / n).sqrt()
+}
+
+#[test]
+fn white_furnace_a_white_sphere_under_uniform_light_disappears() {
+    // Albedo 1 under a uniform sky of radiance 1: every pixel, sphere or sky, has Y = 1.
+    let s = scene(
+        r#"
+        [render]
+        width = 32
+        height = 32
+        spp = 64
+        [camera]
+        position = [0, 0, 3]
+        look_at = [0, 0, 0]
+        fov = 30
+        [materials.white]
+        type = "diffuse"
+        reflectance = 1.0
+        [[shapes]]
+        type = "sphere"
+        center = [0, 0, 0]
+        radius = 0.8
+        material = "white"
+        [background]
+        illuminant = "E"
+        "#,
+    );
+    let img = render(&s, None, &|_| {});
+    let (m, e) = (mean_y(&img), stderr_y(&img));
+    assert!((m - 1.0).abs() < 4.0 * e + 1e-4, "mean Y {m} +- {e}");
+    // The sphere's pixels alone (centre block) too.
+    let centre: f64 = (12..20)
+        .flat_map(|y| (12..20).map(move |x| y * 32 + x))
+        .map(|i| f64::from(img.xyz[i][1]))
+        .sum::<f64>()
+        / 64.0;
+    assert!((centre - 1.0).abs() < 0.03, "sphere Y {centre}");
+}
+
+/// Inside a closed emitting sphere of reflectance rho, a path of at most N segments gathers
+/// `Le (1 + rho + ... + rho^(N-1))`: nothing gained, nothing lost.
+fn enclosure(rho: f64, max_depth: u32) -> (f64, f64) {
+    let s = scene(&format!(
+        r#"
+        [render]
+        width = 24
+        height = 24
+        spp = 96
+        max_depth = {max_depth}
+        [camera]
+        position = [0.2, -0.1, 0.3]
+        look_at = [0, 0, -1]
+        fov = 90
+        [materials.grey]
+        type = "diffuse"
+        reflectance = {rho}
+        [[shapes]]
+        type = "sphere"
+        center = [0, 0, 0]
+        radius = 1
+        material = "grey"
+        emission = {{ illuminant = "E", two_sided = true }}
+        "#
+    ));
+    let img = render(&s, None, &|_| {});
+    (mean_y(&img), stderr_y(&img))
+}
+
+#[test]
+fn furnace_enclosures_conserve_energy() {
+    for (rho, n) in [(1.0f64, 5u32), (0.5, 8), (0.8, 3)] {
+        let expected: f64 = (0..n).map(|k| rho.powi(k as i32)).sum();
+        let (m, e) = enclosure(rho, n);
+        assert!(
+            (m - expected).abs() < 4.0 * e + 2e-3 * expected,
+            "rho {rho}, depth {n}: {m} +- {e}, expected {expected}"
+        );
+    }
+}
+
+#[test]
+fn grating_sends_each_wavelength_where_the_grating_equation_says() {
+    // The camera sees point P = (0.5, 0, 0) of a grating in the z = 0 plane (tracks around the
+    // origin, so the grating vector at P is +x) at 20 degrees; a small lamp sits along the
+    // direction of order 1 for 550 nm. Only wavelengths near 550 nm may reach the camera.
+    let (d, lambda, theta) = (1600.0f64, 550.0f64, 20f64.to_radians());
+    let sin_o = theta.sin() + lambda / d;
+    let cos_o = (1.0 - sin_o * sin_o).sqrt();
+    let p = [0.5, 0.0, 0.0];
+    let cam = [p[0] - 2.0 * theta.sin(), 0.0, 2.0 * theta.cos()];
+    let lamp = [p[0] + 20.0 * sin_o, 0.0, 20.0 * cos_o];
+    let s = scene(&format!(
+        r#"
+        [render]
+        width = 1
+        height = 1
+        spp = 4000
+        max_depth = 3
+        [camera]
+        position = [{}, {}, {}]
+        look_at = [{}, {}, {}]
+        fov = 0.001
+        [materials.cd]
+        type = "grating"
+        pitch_um = {}
+        [[shapes]]
+        type = "disk"
+        center = [0, 0, 0]
+        normal = [0, 0, 1]
+        radius = 2
+        material = "cd"
+        [[shapes]]
+        type = "disk"
+        center = [{}, {}, {}]
+        normal = [{}, 0, {}]
+        radius = 0.05
+        emission = {{ illuminant = "E", scale = 1000 }}
+        "#,
+        cam[0],
+        cam[1],
+        cam[2],
+        p[0],
+        p[1],
+        p[2],
+        d / 1000.0,
+        lamp[0],
+        lamp[1],
+        lamp[2],
+        -sin_o,
+        -cos_o
+    ));
+    let img = render(&s, Some(Bands { count: 400 }), &|_| {});
+    let (bands, data) = img.spectral.as_ref().unwrap();
+    let total: f64 = data.iter().map(|&v| f64::from(v)).sum();
+    assert!(total > 0.0, "no light reached the camera");
+    let mean: f64 =
+        data.iter().enumerate().map(|(i, &v)| f64::from(bands.centre(i)) * f64::from(v)).sum::<f64>() / total;
+    assert!((mean - lambda).abs() < 1.0, "mean wavelength {mean}");
+    // The lamp subtends +-0.0025 rad: d cos(theta_o) dtheta = +-3 nm around 550.
+    for (i, &v) in data.iter().enumerate() {
+        let c = f64::from(bands.centre(i));
+        if (c - lambda).abs() > 5.0 {
+            assert_eq!(v, 0.0, "light at {c} nm");
+        }
+    }
+}
+
+#[test]
+fn a_textured_rectangle_under_uniform_light_renders_its_texture_back() {
+    // A texture of four linear sRGB colours on a rectangle filling the view, lit by a uniform
+    // D65 sky of luminance 1: each quarter's radiance is its reflectance times 1, so its linear
+    // sRGB is the texel's.
+    let dir = tempfile::tempdir().unwrap();
+    let texels = [[0.6f32, 0.2, 0.1], [0.1, 0.5, 0.2], [0.15, 0.2, 0.7], [0.8, 0.8, 0.75]];
+    // Each quarter is 2 x 2 texels of one colour, so bilinear filtering inside it is exact.
+    let img = image::Rgb32FImage::from_fn(4, 4, |x, y| image::Rgb(texels[((y / 2) * 2 + x / 2) as usize]));
+    let tex = dir.path().join("t.exr");
+    image::DynamicImage::ImageRgb32F(img).save(&tex).unwrap();
+    let text = format!(
+        r#"
+        [render]
+        width = 40
+        height = 40
+        spp = 256
+        max_depth = 2
+        [camera]
+        position = [0, 0, 1]
+        look_at = [0, 0, 0]
+        fov = 90
+        [materials.t]
+        type = "diffuse"
+        texture = "{}"
+        [[shapes]]
+        type = "rectangle"
+        material = "t"
+        [background]
+        illuminant = "D65"
+        "#,
+        tex.display()
+    );
+    let s = file::parse(&text, &dir.path().join("s.toml")).unwrap();
+    let out = render(&s, None, &|_| {});
+    let rgb = out.linear_srgb();
+    let to_lab = |c: [f64; 3]| {
+        let m = tetraspec::color::RgbSpace::Srgb.nominal_rgb_to_xyz();
+        let xyz = m * glam::DVec3::from(c);
+        Lab::from_xyz(
+            tetraspec::color::Xyz::new(xyz.x, xyz.y, xyz.z),
+            tetraspec::color::Xyz::new(0.95047, 1.0, 1.08883),
+        )
+    };
+    for (q, (x0, y0)) in [(0, 0), (20, 0), (0, 20), (20, 20)].into_iter().enumerate() {
+        let mut m = [0f64; 3];
+        for y in y0 + 5..y0 + 15 {
+            for x in x0 + 5..x0 + 15 {
+                for a in 0..3 {
+                    m[a] += f64::from(rgb[y * 40 + x][a]) / 100.0;
+                }
+            }
+        }
+        // Texture v runs up: the image's top row is the texture's top row.
+        let want = texels[q].map(f64::from);
+        let de = delta_e2000(to_lab(m), to_lab(want));
+        assert!(de < 1.0, "quarter {q}: rendered {m:?}, texel {want:?}, dE2000 {de}");
+    }
+}
+
+#[test]
+fn renders_depend_only_on_the_seed() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell-box.toml"))
+        .unwrap();
+    let mut s = file::parse(&text, Path::new("cornell-box.toml")).unwrap();
+    s.set_camera(s.camera().with_resolution(32, 32));
+    s.settings_mut().spp = 4;
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let a = one.install(|| render(&s, None, &|_| {}));
+    let b = two.install(|| render(&s, None, &|_| {}));
+    assert_eq!(a, b, "same seed, other thread count");
+    s.settings_mut().seed = 7;
+    let c = render(&s, None, &|_| {});
+    assert_ne!(a, c, "another seed");
+}
+
+#[test]
+fn cornell_box_agrees_with_mitsuba() {
+    // Mitsuba 3.9.1, scalar_spectral, 256 x 256 at 256 spp, mean linear sRGB of its own
+    // `cornell_box()` (the scene of ../shared/reference/mitsuba3-cornell-box.json).
+    const MITSUBA: [f64; 3] = [0.23455, 0.14054, 0.058209];
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell-box.toml");
+    let mut s = file::read(Path::new(path)).unwrap();
+    // The mean does not depend on the pixel count: a quarter of the pixels, same samples each.
+    s.set_camera(s.camera().with_resolution(128, 128));
+    s.settings_mut().spp = 256;
+    let img = render(&s, None, &|_| {});
+    let ours = img.mean_linear_srgb();
+    for c in 0..3 {
+        let rel = ours[c] / MITSUBA[c] - 1.0;
+        assert!(
+            rel.abs() < 0.02,
+            "channel {c}: {} vs Mitsuba {} ({:+.2}%)",
+            ours[c],
+            MITSUBA[c],
+            100.0 * rel
+        );
+    }
+}
