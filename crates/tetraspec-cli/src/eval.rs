@@ -17,7 +17,7 @@ use tetraspec::spectrum::Spectrum;
 use tetraspec::spectrum::read_spectra_csv;
 
 use crate::common::{BaseArgs, ViewingArgs};
-use crate::method::{Engine, MethodArgs, MethodKind};
+use crate::method::{MethodArgs, MethodKind};
 
 #[derive(ClapArgs)]
 pub struct Args {
@@ -99,12 +99,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         let engine = args.method.engine(&args.base, &args.viewing, space)?;
         let names: Vec<String> = args.reference.iter().map(|p| p.display().to_string()).collect();
-        let errors = match &engine {
-            Engine::Tetra(up) => evaluate(up.as_ref(), &colorimeter, &refs)?,
-            Engine::Table { table, .. } => {
-                evaluate(&RgbTable::new(table.lookup(), &colorimeter), &colorimeter, &refs)?
-            }
-        };
+        let errors = engine.evaluate(&refs)?;
         (format!("reference {}", names.join(", ")), errors)
     };
     let report = errors.report();

@@ -6,6 +6,7 @@
 
 mod bake;
 mod bench;
+mod colours;
 mod common;
 mod convert;
 mod eval;

@@ -9,6 +9,7 @@ use glam::{DMat3, DVec3};
 use tetraspec::cie::Colorimeter;
 use tetraspec::color::{Lab, RgbSpace, Xyz, delta_e2000};
 use tetraspec::construct::{Upsampler, Vertex};
+use tetraspec::eval::{Errors, RgbTable, evaluate};
 use tetraspec::grid::{DEFAULT_RESOLUTION, Grid};
 use tetraspec::methods::RgbToSpectrum;
 use tetraspec::methods::sigmoid::SigmoidTable;
@@ -55,6 +56,16 @@ pub enum Table {
 }
 
 impl Table {
+    /// A grid of `up`'s constructions over `space`, baked in memory.
+    pub fn bake_grid(up: &Upsampler, space: RgbSpace, resolution: usize) -> Result<Table> {
+        Ok(Table::Grid(Box::new(Grid::bake(up, space, resolution, &|_, _| {})?)))
+    }
+
+    /// The sigmoid table for `space`, baked in memory.
+    pub fn bake_sigmoid(colorimeter: &Colorimeter, space: RgbSpace, resolution: usize) -> Result<Table> {
+        Ok(Table::Sigmoid(SigmoidTable::bake(colorimeter, space, resolution, &|_, _| {})?))
+    }
+
     pub fn lookup(&self) -> &dyn RgbToSpectrum {
         match self {
             Table::Grid(g) => g.as_ref(),
@@ -150,18 +161,12 @@ impl MethodArgs {
                 }
                 table
             }
-            (MethodKind::Grid, None) => Table::Grid(Box::new(Grid::bake(
-                &base.upsampler(viewing)?,
-                space,
-                self.grid_resolution,
-                &|_, _| {},
-            )?)),
-            (MethodKind::Sigmoid, None) => {
-                Table::Sigmoid(SigmoidTable::bake(&colorimeter, space, self.sigmoid_resolution, &|_, _| {})?)
+            (MethodKind::Grid, None) => {
+                Table::bake_grid(&base.upsampler(viewing)?, space, self.grid_resolution)?
             }
+            (MethodKind::Sigmoid, None) => Table::bake_sigmoid(&colorimeter, space, self.sigmoid_resolution)?,
         };
-        let to_rgb = colorimeter.rgb_to_xyz(table.lookup().space()).inverse();
-        Ok(Engine::Table { table: Box::new(table), to_rgb, colorimeter: Box::new(colorimeter) })
+        Ok(Engine::table(table, colorimeter))
     }
 }
 
@@ -183,6 +188,22 @@ pub fn check_conditions(
 }
 
 impl Engine {
+    /// The engine of a table for colours under `colorimeter`.
+    pub fn table(table: Table, colorimeter: Colorimeter) -> Engine {
+        let to_rgb = colorimeter.rgb_to_xyz(table.lookup().space()).inverse();
+        Engine::Table { table: Box::new(table), to_rgb, colorimeter: Box::new(colorimeter) }
+    }
+
+    /// The errors of this engine on measured `references` (see [`tetraspec::eval`]).
+    pub fn evaluate(&self, references: &[Spectrum]) -> Result<Errors> {
+        Ok(match self {
+            Engine::Tetra(up) => evaluate(up.as_ref(), up.colorimeter(), references)?,
+            Engine::Table { table, colorimeter, .. } => {
+                evaluate(&RgbTable::new(table.lookup(), colorimeter), colorimeter, references)?
+            }
+        })
+    }
+
     /// The upsampler, for the direct method.
     pub fn upsampler(&self) -> Option<&Upsampler> {
         match self {

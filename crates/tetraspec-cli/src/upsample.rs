@@ -1,46 +1,30 @@
 //! `tetraspec upsample`: spectra for colours given on the command line or in a CSV file.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
+use crate::colours::{ColourArgs, Query};
 use crate::method::{Answer, Engine, MethodArgs};
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::json;
-use tetraspec::color::{RgbSpace, Xyz, hex_to_linear_srgb, srgb_decode};
-use tetraspec::spectrum::{LineCounter, SAMPLES, wavelength, wavelengths};
+use tetraspec::spectrum::{SAMPLES, wavelength, wavelengths};
 
-use crate::common::{BaseArgs, ViewingArgs, parse_triplet};
+use crate::common::{BaseArgs, ViewingArgs};
 use crate::output::write_atomically;
 
 #[derive(ClapArgs)]
 pub struct Args {
-    /// An sRGB-encoded colour, #rrggbb or #rgb (repeatable).
-    #[arg(long, value_name = "HEX")]
-    hex: Vec<String>,
-    /// Linear RGB of --space, "R,G,B" (repeatable); components outside [0, 1] are legal.
-    #[arg(long, value_name = "R,G,B", allow_hyphen_values = true)]
-    rgb: Vec<String>,
-    /// XYZ under the illuminant with white Y = 1, "X,Y,Z" (repeatable).
-    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
-    xyz: Vec<String>,
-    /// A CSV of colours: a header with columns X,Y,Z or R,G,B (any case; others ignored).
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["hex", "rgb", "xyz"])]
-    input: Option<PathBuf>,
+    #[command(flatten)]
+    colours: ColourArgs,
     /// Write the result to this file instead of stdout (whole or not at all).
     #[arg(long, short, value_name = "FILE")]
     output: Option<PathBuf>,
     /// Overwrite --output if it exists.
     #[arg(long)]
     force: bool,
-    /// RGB values (--rgb and CSV R,G,B) are sRGB transfer-encoded, not linear.
-    #[arg(long)]
-    encoded: bool,
-    /// RGB working space of --rgb and CSV R,G,B.
-    #[arg(long, default_value = "srgb", value_name = "SPACE")]
-    space: String,
     /// Output format (default: table for single colours, csv for --input).
     #[arg(long, value_enum)]
     format: Option<Format>,
@@ -59,15 +43,9 @@ enum Format {
     Json,
 }
 
-/// One colour to construct, with how the user gave it.
-struct Query {
-    label: String,
-    xyz: Xyz,
-}
-
 pub fn run(args: Args) -> Result<()> {
-    let space: RgbSpace = args.space.parse()?;
-    if args.input.is_none() && args.hex.is_empty() && args.rgb.is_empty() && args.xyz.is_empty() {
+    let space = args.colours.space()?;
+    if args.colours.is_empty() {
         bail!("no colour given: use --hex, --rgb, --xyz or --input FILE");
     }
     if let Some(out) = &args.output {
@@ -75,17 +53,10 @@ pub fn run(args: Args) -> Result<()> {
     }
     // Inputs are checked before the (slower) upsampler is built, so bad input fails at once.
     let colorimeter = args.viewing.colorimeter()?;
-    let to_xyz = |rgb: [f64; 3]| {
-        let linear = if args.encoded { rgb.map(srgb_decode) } else { rgb };
-        colorimeter.rgb_to_xyz_color(space, linear)
-    };
-    let queries = match &args.input {
-        Some(path) => read_colours(path, &to_xyz)?,
-        None => command_line_queries(&args, &colorimeter, &to_xyz)?,
-    };
+    let queries = args.colours.queries(&colorimeter)?;
     let engine = args.method.engine(&args.base, &args.viewing, space)?;
     let results = construct_all(&engine, &queries)?;
-    let format = args.format.unwrap_or(if args.input.is_some() { Format::Csv } else { Format::Table });
+    let format = args.format.unwrap_or(if args.colours.input.is_some() { Format::Csv } else { Format::Table });
     let render = |w: &mut dyn Write| match format {
         Format::Table => write_table(w, &engine, &queries, &results),
         Format::Csv => write_csv(w, &results),
@@ -101,81 +72,6 @@ pub fn run(args: Args) -> Result<()> {
                 .map_err(|e| crate::output::WriteFailure(format!("writing to stdout: {e}")).into())
         }
     }
-}
-
-fn command_line_queries(
-    args: &Args,
-    colorimeter: &tetraspec::cie::Colorimeter,
-    to_xyz: &dyn Fn([f64; 3]) -> Xyz,
-) -> Result<Vec<Query>> {
-    let mut queries = Vec::new();
-    for hex in &args.hex {
-        let linear = hex_to_linear_srgb(hex).with_context(|| "--hex".to_string())?;
-        queries.push(Query { label: hex.clone(), xyz: colorimeter.rgb_to_xyz_color(RgbSpace::Srgb, linear) });
-    }
-    for rgb in &args.rgb {
-        queries.push(Query { label: format!("rgb {rgb}"), xyz: to_xyz(parse_triplet(rgb, "--rgb")?) });
-    }
-    for xyz in &args.xyz {
-        let v = parse_triplet(xyz, "--xyz")?;
-        if v.iter().any(|c| *c < 0.0) {
-            bail!("--xyz '{xyz}': XYZ values cannot be negative");
-        }
-        queries.push(Query { label: format!("xyz {xyz}"), xyz: Xyz::from(v) });
-    }
-    Ok(queries)
-}
-
-/// Reads a CSV of colours: X,Y,Z or R,G,B columns found by header, case-insensitive.
-fn read_colours(path: &Path, to_xyz: &dyn Fn([f64; 3]) -> Xyz) -> Result<Vec<Query>> {
-    let file = path.display().to_string();
-    let text = std::fs::read(path).with_context(|| format!("{file}: cannot open"))?;
-    let mut lines = LineCounter::new(&text);
-    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_slice());
-    let header = reader.headers().with_context(|| format!("{file}:1: cannot read the header"))?.clone();
-    let find = |names: [&str; 3]| -> Option<[usize; 3]> {
-        let pos = names.map(|n| header.iter().position(|h| h.eq_ignore_ascii_case(n)));
-        Some([pos[0]?, pos[1]?, pos[2]?])
-    };
-    let (columns, is_xyz) = match (find(["X", "Y", "Z"]), find(["R", "G", "B"])) {
-        (Some(_), Some(_)) => {
-            bail!("{file}:1: the header has both X,Y,Z and R,G,B columns; keep one set")
-        }
-        (Some(c), None) => (c, true),
-        (None, Some(c)) => (c, false),
-        (None, None) => bail!(
-            "{file}:1: the header needs columns X,Y,Z or R,G,B (found: {})",
-            header.iter().collect::<Vec<_>>().join(",")
-        ),
-    };
-    let mut queries = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| {
-            let line = e.position().map_or(0, |p| lines.line_at(p.byte()));
-            anyhow::anyhow!("{file}:{line}: {e}")
-        })?;
-        let line = record.position().map_or(0, |p| lines.line_at(p.byte()));
-        let mut v = [0.0; 3];
-        for (k, &c) in columns.iter().enumerate() {
-            let cell = record.get(c).unwrap_or("");
-            let name = &header[c];
-            v[k] = match cell.parse::<f64>() {
-                Ok(x) if x.is_finite() => x,
-                Ok(_) => bail!("{file}:{line}: column '{name}': '{cell}' is not a finite number"),
-                Err(_) if cell.is_empty() => bail!("{file}:{line}: column '{name}': empty value"),
-                Err(_) => bail!("{file}:{line}: column '{name}': '{cell}' is not a number"),
-            };
-            if is_xyz && v[k] < 0.0 {
-                bail!("{file}:{line}: column '{name}': XYZ values cannot be negative ({cell})");
-            }
-        }
-        let xyz = if is_xyz { Xyz::from(v) } else { to_xyz(v) };
-        queries.push(Query { label: format!("line {line}"), xyz });
-    }
-    if queries.is_empty() {
-        bail!("{file}: no colours after the header");
-    }
-    Ok(queries)
 }
 
 fn construct_all(engine: &Engine, queries: &[Query]) -> Result<Vec<Answer>> {
