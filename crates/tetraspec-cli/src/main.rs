@@ -13,6 +13,7 @@ mod eval;
 mod info;
 mod method;
 mod output;
+mod plot;
 mod spectral_exr;
 mod upsample;
 
@@ -38,6 +39,8 @@ enum Command {
     Convert(convert::Args),
     /// Measure how close constructed spectra come to measured ones.
     Eval(eval::Args),
+    /// Plots: spectra, gamut, tetrahedra, evaluation, metamers (SVG or PNG by extension).
+    Plot(plot::Args),
     /// Version, base set sizes and defaults.
     Info(info::Args),
     /// Speed measurements.
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::Bake(a) => bake::run(a),
         Command::Convert(a) => convert::command(&a),
         Command::Eval(a) => eval::run(a),
+        Command::Plot(a) => plot::run(a),
         Command::Info(a) => info::run(a),
         Command::Bench(a) => bench::run(a),
     };

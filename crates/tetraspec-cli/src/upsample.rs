@@ -56,7 +56,8 @@ pub fn run(args: Args) -> Result<()> {
     let queries = args.colours.queries(&colorimeter)?;
     let engine = args.method.engine(&args.base, &args.viewing, space)?;
     let results = construct_all(&engine, &queries)?;
-    let format = args.format.unwrap_or(if args.colours.input.is_some() { Format::Csv } else { Format::Table });
+    let format =
+        args.format.unwrap_or(if args.colours.input.is_some() { Format::Csv } else { Format::Table });
     let render = |w: &mut dyn Write| match format {
         Format::Table => write_table(w, &engine, &queries, &results),
         Format::Csv => write_csv(w, &results),
