@@ -65,6 +65,10 @@
 //! assert_eq!(up.base().source(grey.vertices()[0].index).name, "my paints");
 //! ```
 //!
+//! The same three as runnable programs: `cargo run --release -p tetraspec --example upsample
+//! -- '#c0392b'`, `--example renderer_loop` and `--example custom_base -- my_paints.csv`
+//! (`crates/tetraspec/examples/`).
+//!
 //! Modules: [`spectrum`] (the 380-780 nm / 5 nm grid, CSV), [`cie`] (observers,
 //! illuminants, colorimetry, the object-colour solid), [`color`] (XYZ, CIELAB, CIEDE2000, RGB
 //! spaces, adaptation), [`base`] (base sets, Bouguer generation, surface spectra),
