@@ -155,14 +155,7 @@ where
         let element = Rectangle::new([(745.0, 0.86 * top), (775.0, 0.98 * top)], c.filled());
         chart.draw_series(std::iter::once(element)).map_err(drawing)?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font(style::label_font())
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .draw()
-        .map_err(drawing)?;
+    style::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 

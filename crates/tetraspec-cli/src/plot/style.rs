@@ -218,3 +218,21 @@ where
     chart.draw_series(bars).map_err(drawing)?;
     Ok(())
 }
+
+/// Draws the chart's legend at `position`, on a light box.
+pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(label_font())
+        .background_style(WHITE.mix(0.88))
+        .border_style(BLACK.mix(0.3))
+        .draw()
+        .map_err(drawing)
+}
