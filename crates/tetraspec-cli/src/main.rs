@@ -6,12 +6,14 @@
 
 mod bake;
 mod bench;
+mod colours;
 mod common;
 mod convert;
 mod eval;
 mod info;
 mod method;
 mod output;
+mod plot;
 mod render;
 mod spectral_exr;
 mod upsample;
@@ -40,6 +42,8 @@ enum Command {
     Render(render::Args),
     /// Measure how close constructed spectra come to measured ones.
     Eval(eval::Args),
+    /// Plots: spectra, gamut, tetrahedra, evaluation, metamers (SVG or PNG by extension).
+    Plot(plot::Args),
     /// Version, base set sizes and defaults.
     Info(info::Args),
     /// Speed measurements.
@@ -54,6 +58,7 @@ fn main() -> ExitCode {
         Command::Convert(a) => convert::command(&a),
         Command::Render(a) => render::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Plot(a) => plot::run(a),
         Command::Info(a) => info::run(a),
         Command::Bench(a) => bench::run(a),
     };
