@@ -27,6 +27,20 @@ enum What {
         #[arg(long)]
         json: bool,
     },
+    /// Rendering the Cornell box (scenes/cornell-box.toml at 256 x 256): samples per second
+    /// with 1 and 2 threads, against the same render without the BVH (every primitive tested
+    /// for every ray), measured in the same run.
+    Render {
+        /// Samples per pixel of the timed renders (the baseline uses an eighth of them).
+        #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(8..=4096))]
+        spp: u32,
+        /// The scene (default: the Cornell box, run from the repository root).
+        #[arg(long, default_value = "scenes/cornell-box.toml")]
+        scene: std::path::PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Direct construction per query, k-d tree against a brute-force octant scan.
     Construct {
         /// Number of random in-hull colours.
@@ -42,6 +56,7 @@ pub fn run(args: Args) -> Result<()> {
     match args.what {
         What::Construct { queries, json } => construct(queries.max(100), json),
         What::Lookup { queries, json } => lookup(queries.max(1000), json),
+        What::Render { spp, scene, json } => render(&scene, spp, json),
     }
 }
 
@@ -178,6 +193,61 @@ fn lookup(n: usize, as_json: bool) -> Result<()> {
         }
         outln!("{:<26} {grid_bake:>10.2} {sigmoid_bake:>10.2}", "bake, s");
         outln!("{:<26} {:>10} {:>10}", "file bytes", grid_bytes.len(), sigmoid_bytes.len());
+    }
+    Ok(())
+}
+
+/// Mitsuba 3.9.1 on this machine's Cornell box (256 x 256, its own `cornell_box()`), samples
+/// per CPU-second: `llvm_ad_spectral` (its fastest CPU spectral variant) and `scalar_spectral`.
+/// Recorded once during development (Python is not needed to run tetraspec).
+const MITSUBA_LLVM_AD_SPECTRAL: f64 = 1.51e6;
+const MITSUBA_SCALAR_SPECTRAL: f64 = 0.56e6;
+
+fn render(path: &std::path::Path, spp: u32, as_json: bool) -> Result<()> {
+    let mut scene = tetraspec_render::scene::file::read(path)?;
+    let pixels = f64::from(scene.camera().width() * scene.camera().height());
+    let time = |scene: &tetraspec_render::scene::Scene, threads: usize| -> Result<f64> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        let start = Instant::now();
+        black_box(pool.install(|| tetraspec_render::render::render(scene, None, &|_| {})));
+        Ok(pixels * f64::from(scene.settings().spp) / start.elapsed().as_secs_f64())
+    };
+    scene.settings_mut().spp = spp;
+    let one = time(&scene, 1)?;
+    let two = time(&scene, 2)?;
+    let mut brute = scene.clone();
+    brute.set_brute_force(true);
+    brute.settings_mut().spp = (spp / 8).max(1);
+    let baseline = time(&brute, 1)?;
+    let per_cpu_two = two / 2.0;
+    if as_json {
+        outln!(
+            "{}",
+            json!({
+                "spp": spp,
+                "samples_per_s_1_thread": one,
+                "samples_per_s_2_threads": two,
+                "samples_per_cpu_s_2_threads": per_cpu_two,
+                "brute_force_samples_per_s_1_thread": baseline,
+                "speedup_over_brute_force": one / baseline,
+                "mitsuba_llvm_ad_spectral_samples_per_cpu_s": MITSUBA_LLVM_AD_SPECTRAL,
+                "ratio_to_mitsuba_llvm_ad_spectral": one / MITSUBA_LLVM_AD_SPECTRAL,
+            })
+        );
+    } else {
+        outln!("{}: {spp} spp", path.display());
+        outln!("  1 thread:  {:>10.0} samples/s", one);
+        outln!("  2 threads: {:>10.0} samples/s ({:.0} per CPU-second)", two, per_cpu_two);
+        outln!(
+            "  baseline, no BVH, 1 thread: {:.0} samples/s; the BVH is {:.1}x faster",
+            baseline,
+            one / baseline
+        );
+        outln!(
+            "  per CPU-second against Mitsuba 3 on this machine (recorded): llvm_ad_spectral {:.2}x, scalar_spectral {:.2}x",
+            one / MITSUBA_LLVM_AD_SPECTRAL,
+            one / MITSUBA_SCALAR_SPECTRAL
+        );
     }
     Ok(())
 }

@@ -15,8 +15,10 @@
 //!   OpenEXR channel names: 550 nm is `T.550,000000nm`, 400.5 nm is `T.400,500000nm`. Readers
 //!   accept the grammar `^T\.(\d*,?\d*([Ee][+-]?\d+)?)(Y|Z|E|P|T|G|M|k|h|da|d|c|m|u|n|p)?(m|Hz)$`,
 //!   which [`parse_reflective_channel_name`] implements;
-//! - emissive bands (`S0.` ... `S3.`, Stokes components) and their `emissiveUnits` attribute are
-//!   not written: a texture's reflectance is not light;
+//! - a texture's reflectance is written as reflective bands; a render's radiance as emissive
+//!   bands of the unpolarised Stokes component, `S0.` then the same wavelength form
+//!   (`S0.550,000000nm`), with the `emissiveUnits` attribute ([`Layout::emissive`]); the other
+//!   Stokes components (`S1.` ... `S3.`) are never written;
 //! - the header carries the string attribute `spectralLayoutVersion` = `"1.0"`
 //!   ([`LAYOUT_VERSION_ATTRIBUTE`], [`LAYOUT_VERSION`]), as the reference `save` writes it and
 //!   its reader checks it;
@@ -193,7 +195,7 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// Values per pixel in a [`Strip`]: the reflectances, then R, G, B, then A if any.
+    /// Values per pixel in a [`Strip`]: the bands, then R, G, B, then A if any.
     pub fn values_per_pixel(&self) -> usize {
         self.wavelengths_nm.len() + 3 + usize::from(self.alpha)
     }

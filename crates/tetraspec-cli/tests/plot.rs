@@ -2,31 +2,17 @@
 //! and the file is checked (size, PNG dimensions, the series and labels an SVG must hold), and
 //! each command refuses bad input with exit code 2, one line on stderr and no output file.
 
+mod common;
+
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+use common::{assert_bad_input, describe, tetraspec};
 
 const FIXTURE_5: &str = "tests/fixtures/colorchecker_5.csv";
 const FIXTURE_10: &str = "tests/fixtures/colorchecker_10.csv";
 /// A small sigmoid table keeps the tests fast; the plots do not depend on its resolution.
 const FAST: [&str; 2] = ["--sigmoid-resolution", "8"];
-
-fn tetraspec(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tetraspec"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the tetraspec binary starts")
-}
-
-fn describe(args: &[&str], out: &Output) -> String {
-    format!(
-        "tetraspec {args:?}\nexit: {:?}\nstdout: {}\nstderr: {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
 
 /// Runs `tetraspec plot ARGS -o DIR/NAME` and returns the file written.
 fn plot(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
@@ -66,11 +52,7 @@ fn bad(dir: &Path, args: &[&str], needle: &str) {
     let mut all = vec!["plot"];
     all.extend_from_slice(args);
     let out = tetraspec(&all);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{}", describe(&all, &out));
-    assert_eq!(err.lines().count(), 1, "{}", describe(&all, &out));
-    assert!(err.contains(needle), "stderr lacks '{needle}': {}", describe(&all, &out));
-    assert!(!err.contains("panicked"), "{}", describe(&all, &out));
+    assert_bad_input(&all, &out, &[needle]);
     let left: Vec<_> = fs::read_dir(dir).expect("dir").map(|e| e.expect("entry").file_name()).collect();
     assert!(
         left.iter().all(|n| ["keep.svg", "folder.svg"].contains(&&*n.to_string_lossy())),

@@ -93,42 +93,58 @@ impl Bvh {
     /// The nearest hit: distance and reordered primitive index.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<(f32, u32)> {
-        let mut ray = *ray;
-        let mut best = None;
-        self.traverse(&mut ray, |ray, i, p| {
-            if let Some(t) = p.intersect_t(ray) {
-                ray.t_max = t;
-                best = Some((t, i));
-            }
-            false
-        });
-        best
+        self.traverse::<false>(ray)
     }
 
     /// Whether anything lies within the ray (a shadow ray).
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
-        let mut ray = *ray;
-        let mut hit = false;
-        self.traverse(&mut ray, |ray, _, p| {
-            hit = p.intersect_t(ray).is_some();
-            hit
-        });
-        hit
+        self.traverse::<true>(ray).is_some()
     }
 
-    /// Visits the primitives of every leaf whose box the ray enters before its end, nearer
-    /// boxes first; `visit` returns true to stop.
+    /// The nearest hit by testing every primitive: the baseline the hierarchy is measured and
+    /// tested against.
+    pub fn intersect_brute_force(&self, ray: &Ray) -> Option<(f32, u32)> {
+        let mut ray = *ray;
+        let mut best = None;
+        for (i, p) in self.prims.iter().enumerate() {
+            if let Some(t) = p.intersect_t(&ray) {
+                ray.t_max = t;
+                best = Some((t, i as u32));
+            }
+        }
+        best
+    }
+
+    /// [`Bvh::occluded`] by testing every primitive.
+    pub fn occluded_brute_force(&self, ray: &Ray) -> bool {
+        self.prims.iter().any(|p| p.intersect_t(ray).is_some())
+    }
+
+    /// Tests the primitives of every leaf whose box the ray enters before its end (or before
+    /// the nearest hit so far), nearer boxes first. `ANY`: stop at the first hit.
     #[inline]
-    fn traverse(&self, ray: &mut Ray, mut visit: impl FnMut(&mut Ray, u32, &Primitive) -> bool) {
+    fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(f32, u32)> {
+        let mut ray = *ray;
+        let mut best = None;
+        // Tests a leaf's primitives; true when the traversal may stop.
         let mut leaf = |ray: &mut Ray, code: u32| {
             let first = ((code & !LEAF) >> 4) as usize;
             let count = (code & 15) as usize;
-            (first..first + count).any(|i| visit(ray, i as u32, &self.prims[i]))
+            for i in first..first + count {
+                if let Some(t) = self.prims[i].intersect_t(ray) {
+                    ray.t_max = t;
+                    best = Some((t, i as u32));
+                    if ANY {
+                        return true;
+                    }
+                }
+            }
+            false
         };
         if self.root & LEAF != 0 {
-            leaf(ray, self.root);
-            return;
+            leaf(&mut ray, self.root);
+            return best;
         }
         let inv = ray.direction.recip();
         let (ix, iy, iz) = (Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z));
@@ -169,7 +185,7 @@ impl Bvh {
             }
             node = loop {
                 if sp == 0 {
-                    return;
+                    return best;
                 }
                 sp -= 1;
                 let (c, t) = stack[sp];
@@ -179,8 +195,8 @@ impl Bvh {
                 if c & LEAF == 0 {
                     break c;
                 }
-                if leaf(ray, c) {
-                    return;
+                if leaf(&mut ray, c) {
+                    return best;
                 }
             };
         }
@@ -340,16 +356,14 @@ mod tests {
             let o = Vec3A::new(r() * 12.0 - 1.0, r() * 12.0 - 1.0, r() * 12.0 - 1.0);
             let d = Vec3A::new(r() - 0.5, r() - 0.5, r() - 0.5).normalize();
             let ray = Ray::new(o, d);
-            let linear = prims
-                .iter()
-                .filter_map(|p| p.intersect_t(&ray))
-                .fold(None, |b: Option<f32>, t| Some(b.map_or(t, |b| b.min(t))));
+            let linear = bvh.intersect_brute_force(&ray).map(|(t, _)| t);
             let got = bvh.intersect(&ray).map(|(t, _)| t);
             assert_eq!(got.is_some(), linear.is_some());
             if let (Some(a), Some(b)) = (got, linear) {
                 assert!((a - b).abs() < 1e-5);
             }
             assert_eq!(bvh.occluded(&ray), linear.is_some());
+            assert_eq!(bvh.occluded_brute_force(&ray), linear.is_some());
         }
     }
 }

@@ -272,7 +272,16 @@ impl Context<'_> {
         let background = match file.background {
             Some(b) => {
                 let span = b.span();
-                Some(self.emission(&b.into_inner(), &span, "background", table.as_ref())?.0)
+                let b = b.into_inner();
+                if b.two_sided {
+                    return Err(self.at(
+                        &span,
+                        "background",
+                        "two_sided",
+                        "does not apply to the background",
+                    ));
+                }
+                Some(self.emission(&b, &span, "background", table.as_ref())?.0)
             }
             None => None,
         };
@@ -579,7 +588,13 @@ impl Context<'_> {
         };
         let det = m.matrix3.determinant();
         if !det.is_finite() || det.abs() < 1e-12 || !m.translation.is_finite() {
-            return Err(self.at(span, name, "to_world", "the transform must be finite and invertible"));
+            let field = if s.to_world.is_some() { "to_world" } else { "scale" };
+            return Err(self.at(
+                span,
+                name,
+                field,
+                "the transform must be finite and invertible (no zero scale)",
+            ));
         }
         Ok(m)
     }
@@ -713,11 +728,14 @@ impl Context<'_> {
                 if f.iter().any(|&i| i as usize * 3 + 2 >= mesh.positions.len()) {
                     return Err("a face refers to a vertex that is not there".into());
                 }
-                let p = [0, 1, 2].map(|k| m.transform_point3a(pos(f[k])));
+                // A mirroring transform flips the winding: undo it, so that the normal stays the
+                // transformed one (as for rectangles and cubes).
+                let corners = if m.matrix3.determinant() < 0.0 { [0, 2, 1] } else { [0, 1, 2] };
+                let p = corners.map(|k| m.transform_point3a(pos(f[k])));
                 if p.iter().any(|v| !v.is_finite()) {
                     return Err("a vertex is not a finite point".into());
                 }
-                let t = Triangle::new(p, [0, 1, 2].map(|k| uv(f[k])));
+                let t = Triangle::new(p, corners.map(|k| uv(f[k])));
                 if t.area() > 0.0 {
                     out.push(Shape::Triangle(t));
                 }

@@ -69,6 +69,7 @@ pub struct Scene {
     camera: Camera,
     settings: Settings,
     epsilon: f32,
+    brute_force: bool,
 }
 
 /// An emitter before the BVH is built: index into the primitive list given to [`Scene::new`].
@@ -125,7 +126,17 @@ impl Scene {
             })
             .collect();
         let epsilon = 1e-5 * bvh.bounds().diagonal().max(1.0);
-        Scene { bvh, materials, emitters, light_cdf, background, camera, settings, epsilon }
+        Scene {
+            bvh,
+            materials,
+            emitters,
+            light_cdf,
+            background,
+            camera,
+            settings,
+            epsilon,
+            brute_force: false,
+        }
     }
 
     /// The camera.
@@ -158,16 +169,24 @@ impl Scene {
         self.background.as_ref()
     }
 
+    /// Tests every primitive for every ray instead of using the BVH (same image, slower: the
+    /// baseline of the render benchmark).
+    pub fn set_brute_force(&mut self, on: bool) {
+        self.brute_force = on;
+    }
+
     /// The nearest hit along `ray`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        self.bvh.intersect(ray).map(|(t, i)| self.bvh.primitives()[i as usize].hit(ray, t, i))
+        let hit =
+            if self.brute_force { self.bvh.intersect_brute_force(ray) } else { self.bvh.intersect(ray) };
+        hit.map(|(t, i)| self.bvh.primitives()[i as usize].hit(ray, t, i))
     }
 
     /// Whether anything lies between `ray.origin` and distance `ray.t_max`.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
-        self.bvh.occluded(ray)
+        if self.brute_force { self.bvh.occluded_brute_force(ray) } else { self.bvh.occluded(ray) }
     }
 
     /// A primitive by the index a [`Hit`] carries.
