@@ -146,5 +146,9 @@ fn bad_scenes_name_the_line_and_the_field() {
         ),
         &["line 5", "shapes[0].file", "missing.obj"],
     );
+    bad_scene(
+        &format!("{HEAD}[materials.m]\ntype = \"diffuse\"\nrgb = [1, 1, 1]\nmetal = \"silver\"\n"),
+        &["line 5", "materials.m.metal", "does not apply"],
+    );
     bad_scene("[camera\n", &["line 1"]);
 }

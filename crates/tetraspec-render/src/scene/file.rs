@@ -208,6 +208,21 @@ impl Context<'_> {
         }
     }
 
+    /// Fails on the first field that is `present` but not `allowed` for this type of `what`.
+    fn refuse_others(
+        &self,
+        present: &[(&str, bool)],
+        allowed: &[&str],
+        span: &std::ops::Range<usize>,
+        name: &str,
+        what: &str,
+    ) -> Result<()> {
+        match present.iter().find(|(f, p)| *p && !allowed.contains(f)) {
+            Some((f, _)) => Err(self.at(span, name, f, format!("does not apply to this type of {what}"))),
+            None => Ok(()),
+        }
+    }
+
     fn resolve(&self, p: &str) -> PathBuf {
         let p = Path::new(p);
         if p.is_absolute() { p.to_path_buf() } else { self.dir.join(p) }
@@ -439,10 +454,7 @@ impl Context<'_> {
                 ("pit_depth_nm", m.pit_depth_nm.is_some()),
                 ("duty", m.duty.is_some()),
             ];
-            match present.iter().find(|(f, p)| *p && !allowed.contains(f)) {
-                Some((f, _)) => Err(self.at(span, name, f, "does not apply to this type of material")),
-                None => Ok(()),
-            }
+            self.refuse_others(&present, allowed, span, name, "material")
         };
         let metal = |default: &str| -> Result<Metal> {
             let n = m.metal.as_deref().unwrap_or(default);
@@ -614,10 +626,7 @@ impl Context<'_> {
                 ("inner_radius", s.inner_radius.is_some()),
                 ("file", s.file.is_some()),
             ];
-            match present.iter().find(|(f, p)| *p && !allowed.contains(f)) {
-                Some((f, _)) => Err(self.at(span, name, f, "does not apply to this type of shape")),
-                None => Ok(()),
-            }
+            self.refuse_others(&present, allowed, span, name, "shape")
         };
         const TRANSFORM: [&str; 6] = ["to_world", "translate", "rotate_x", "rotate_y", "rotate_z", "scale"];
         let need = |v: Option<f32>, field: &str| -> Result<f32> {
