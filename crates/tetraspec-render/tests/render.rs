@@ -269,3 +269,46 @@ fn cornell_box_agrees_with_mitsuba() {
         );
     }
 }
+
+#[test]
+fn mirrors_and_metals_under_a_uniform_sky_show_their_reflectance() {
+    // Seen in a perfect mirror, a uniform sky of radiance 1 is still 1; in aluminium, its
+    // Fresnel reflectance (about 0.9, more at grazing angles); in a named Munsell chip (a
+    // diffuse surface), the chip's luminous reflectance under E.
+    let centre_y = |material: &str| {
+        let s = scene(&format!(
+            r#"
+            [render]
+            width = 16
+            height = 16
+            spp = 64
+            [camera]
+            position = [0, 0, 4]
+            look_at = [0, 0, 0]
+            fov = 8
+            [materials.m]
+            {material}
+            [[shapes]]
+            type = "sphere"
+            center = [0, 0, 0]
+            radius = 1
+            material = "m"
+            [background]
+            illuminant = "E"
+            "#
+        ));
+        mean_y(&render(&s, None, &|_| {}))
+    };
+    let mirror = centre_y("type = \"mirror\"");
+    assert!((mirror - 1.0).abs() < 1e-3, "mirror {mirror}");
+    let al = centre_y("type = \"conductor\"\nmetal = \"aluminium\"");
+    assert!((0.88..0.94).contains(&al), "aluminium {al}");
+    let ag = centre_y("type = \"conductor\"\nmetal = \"silver\"");
+    assert!(ag > al && ag < 0.995, "silver {ag}");
+    let chip = file::named_reflectance("5R 4/14").unwrap();
+    let cmf = tetraspec::cie::Observer::Cie1931.cmfs();
+    let expected: f64 = chip.values().iter().zip(cmf[1].values()).map(|(r, y)| r * y).sum::<f64>()
+        / cmf[1].values().iter().sum::<f64>();
+    let munsell = centre_y("type = \"diffuse\"\nnamed = \"5R 4/14\"");
+    assert!((munsell - expected).abs() < 0.02 * expected, "Munsell 5R 4/14: {munsell}, expected {expected}");
+}

@@ -102,6 +102,7 @@ struct MaterialSpec {
     hex: Option<String>,
     reflectance: Option<f32>,
     spectrum: Option<String>,
+    named: Option<String>,
     texture: Option<String>,
     metal: Option<String>,
     pitch_um: Option<f32>,
@@ -375,23 +376,18 @@ impl Context<'_> {
             m.hex.is_some(),
             m.reflectance.is_some(),
             m.spectrum.is_some(),
+            m.named.is_some(),
             m.texture.is_some(),
         ];
+        const ONE_OF: &str = "`rgb`, `hex`, `reflectance`, `spectrum`, `named`, `texture`";
         match given.iter().filter(|&&g| g).count() {
             0 => {
-                return default.map(|v| Reflectance::Spectrum(Spd::constant(v))).ok_or_else(|| {
-                    self.at(span, name, "", "needs one of `rgb`, `hex`, `reflectance`, `spectrum`, `texture`")
-                });
+                return default
+                    .map(|v| Reflectance::Spectrum(Spd::constant(v)))
+                    .ok_or_else(|| self.at(span, name, "", format!("needs one of {ONE_OF}")));
             }
             1 => {}
-            _ => {
-                return Err(self.at(
-                    span,
-                    name,
-                    "",
-                    "give only one of `rgb`, `hex`, `reflectance`, `spectrum`, `texture`",
-                ));
-            }
+            _ => return Err(self.at(span, name, "", format!("give only one of {ONE_OF}"))),
         }
         if let Some(rgb) = m.rgb {
             if rgb.iter().any(|v| !v.is_finite() || *v < 0.0) {
@@ -421,6 +417,19 @@ impl Context<'_> {
             }
             return Ok(Reflectance::Spectrum(s));
         }
+        if let Some(n) = &m.named {
+            return named_reflectance(n).map(|s| Reflectance::Spectrum(Spd::from_spectrum(&s))).ok_or_else(
+                || {
+                    let hint = "Munsell names like `5R 4/14`, TM-30 names like `tm30_0042`";
+                    self.at(
+                        span,
+                        name,
+                        "named",
+                        format!("no embedded measured spectrum named `{n}` ({hint})"),
+                    )
+                },
+            );
+        }
         let t = m.texture.as_deref().unwrap_or_default();
         let texture = Texture::read(&self.resolve(t)).map_err(|e| self.at(span, name, "texture", e))?;
         Ok(Reflectance::Texture { texture: Arc::new(texture), table: table.clone() })
@@ -448,6 +457,7 @@ impl Context<'_> {
                 ("hex", m.hex.is_some()),
                 ("reflectance", m.reflectance.is_some()),
                 ("spectrum", m.spectrum.is_some()),
+                ("named", m.named.is_some()),
                 ("texture", m.texture.is_some()),
                 ("metal", m.metal.is_some()),
                 ("pitch_um", m.pitch_um.is_some()),
@@ -467,14 +477,14 @@ impl Context<'_> {
                 )
             })
         };
-        const REFLECTANCES: [&str; 5] = ["rgb", "hex", "reflectance", "spectrum", "texture"];
+        const REFLECTANCES: [&str; 6] = ["rgb", "hex", "reflectance", "spectrum", "named", "texture"];
         Ok(match m.kind {
             MaterialType::Diffuse => {
                 only(&REFLECTANCES)?;
                 Material::Diffuse(self.reflectance(m, span, name, table, None)?)
             }
             MaterialType::Mirror => {
-                only(&REFLECTANCES[..4])?;
+                only(&REFLECTANCES[..5])?;
                 match self.reflectance(m, span, name, table, Some(1.0))? {
                     Reflectance::Spectrum(s) => Material::Mirror(s),
                     Reflectance::Texture { .. } => unreachable!("textures are refused above"),
@@ -773,6 +783,21 @@ fn quad(m: &Affine3A, c: [Vec3A; 4], uv: [Vec2; 4]) -> Vec<Shape> {
     vec![Shape::Quad(q)]
 }
 
+/// An embedded measured reflectance by name: a Munsell chip (`5R 4/14`) or a TM-30 sample
+/// (`tm30_0042`), optionally prefixed with its set (`munsell:5R 4/14`).
+pub fn named_reflectance(name: &str) -> Option<tetraspec::spectrum::Spectrum> {
+    use tetraspec::base::BaseSet;
+    let (set, wanted) = match name.split_once(':') {
+        Some((set, n)) => (Some(set.trim().to_ascii_lowercase()), n.trim()),
+        None => (None, name.trim()),
+    };
+    let sets: [(&str, fn() -> BaseSet); 2] = [("munsell", BaseSet::munsell), ("tm30", BaseSet::tm30)];
+    sets.into_iter().filter(|(n, _)| set.as_deref().is_none_or(|s| s == *n)).find_map(|(_, make)| {
+        let base = make();
+        (0..base.len()).find(|&i| base.name(i) == wanted).map(|i| base.spectrum(i).clone())
+    })
+}
+
 /// An RGB emission as pbrt-v4 (`RGBIlluminantSpectrum`) and Mitsuba 3 make it:
 /// `scale x upsampled(rgb / scale) x D65`, with `scale = 2 max(rgb)` so that the upsampled
 /// reflectance stays well inside the table's range; D65 at luminance 1.
@@ -786,4 +811,20 @@ pub fn rgb_emission(rgb: [f32; 3], table: &dyn RgbToSpectrum) -> Spd {
     table.spectrum(rgb.map(|v| v / scale), &mut r);
     let d65 = spectral::illuminant("D65").expect("built in");
     Spd::new(std::array::from_fn(|i| scale * r[i] * d65.values()[i]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn named_reflectances_come_from_the_embedded_sets() {
+        let a = named_reflectance("5R 4/14").expect("a Munsell chip");
+        assert_eq!(named_reflectance("munsell:5R 4/14"), Some(a.clone()));
+        assert!(named_reflectance("tm30:5R 4/14").is_none());
+        assert!(named_reflectance("tm30_0042").is_some());
+        assert!(named_reflectance("5R 4/15").is_none());
+        // A strong red: long wavelengths reflect far more than short ones.
+        assert!(a.value_at(650.0) > 4.0 * a.value_at(450.0));
+    }
 }
