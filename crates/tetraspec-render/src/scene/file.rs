@@ -791,11 +791,14 @@ pub fn named_reflectance(name: &str) -> Option<tetraspec::spectrum::Spectrum> {
         Some((set, n)) => (Some(set.trim().to_ascii_lowercase()), n.trim()),
         None => (None, name.trim()),
     };
-    let sets: [(&str, fn() -> BaseSet); 2] = [("munsell", BaseSet::munsell), ("tm30", BaseSet::tm30)];
-    sets.into_iter().filter(|(n, _)| set.as_deref().is_none_or(|s| s == *n)).find_map(|(_, make)| {
-        let base = make();
-        (0..base.len()).find(|&i| base.name(i) == wanted).map(|i| base.spectrum(i).clone())
-    })
+    let find =
+        |base: BaseSet| (0..base.len()).find(|&i| base.name(i) == wanted).map(|i| base.spectrum(i).clone());
+    match set.as_deref() {
+        None => find(BaseSet::munsell()).or_else(|| find(BaseSet::tm30())),
+        Some("munsell") => find(BaseSet::munsell()),
+        Some("tm30") => find(BaseSet::tm30()),
+        Some(_) => None,
+    }
 }
 
 /// An RGB emission as pbrt-v4 (`RGBIlluminantSpectrum`) and Mitsuba 3 make it:
