@@ -95,7 +95,18 @@ pub fn run(args: Args) -> Result<()> {
         scene.set_camera(c);
     }
     let (w, h) = (scene.camera().width() as usize, scene.camera().height() as usize);
+    if (w * h) as u64 > file::MAX_PIXELS {
+        bail!("{w}x{h} is {} pixels; at most {} can be rendered", w * h, file::MAX_PIXELS);
+    }
     let bands = args.spectral_exr.as_ref().map(|_| Bands { count: args.bands as usize });
+    // The film keeps every band of every pixel in f64 until the end.
+    const MAX_BAND_VALUES: u64 = 1 << 28;
+    if bands.is_some() && (w * h) as u64 * u64::from(args.bands) > MAX_BAND_VALUES {
+        bail!(
+            "{w}x{h} pixels x {} bands is too much for the spectral film (at most {MAX_BAND_VALUES} values); use fewer --bands or pixels",
+            args.bands
+        );
+    }
 
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0) as usize)

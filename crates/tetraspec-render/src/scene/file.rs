@@ -25,6 +25,10 @@ use crate::texture::Texture;
 
 /// Largest image side accepted.
 pub const MAX_RESOLUTION: u32 = 16384;
+/// Most pixels of an image (the film keeps a sum per pixel).
+pub const MAX_PIXELS: u64 = 1 << 26;
+/// Most primitives of a scene (the BVH's leaf references count up to 2^27).
+pub const MAX_PRIMITIVES: usize = 1 << 26;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -263,6 +267,14 @@ impl Context<'_> {
                 format!("the image may be at most {MAX_RESOLUTION} pixels on a side"),
             ));
         }
+        if u64::from(width) * u64::from(height) > MAX_PIXELS {
+            return Err(self.at(
+                &rspan,
+                "render",
+                "width",
+                format!("the image may have at most {MAX_PIXELS} pixels"),
+            ));
+        }
         let table: Arc<dyn RgbToSpectrum> = match &render.table {
             Some(t) => Arc::new(
                 tetraspec::grid::Grid::read(&self.resolve(t))
@@ -356,6 +368,12 @@ impl Context<'_> {
                     emitters.push(EmitterSpec { primitive: p, radiance: radiance.clone(), two_sided });
                 }
             }
+        }
+        if prims.len() > MAX_PRIMITIVES {
+            return Err(self.err(format!(
+                "the scene has {} primitives; at most {MAX_PRIMITIVES} are supported",
+                prims.len()
+            )));
         }
         if prims.is_empty() {
             return Err(self.err("the scene has no [[shapes]]".into()));
