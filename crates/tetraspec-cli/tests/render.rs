@@ -152,5 +152,9 @@ fn bad_scenes_name_the_line_and_the_field() {
         &format!("{HEAD}[materials.m]\ntype = \"diffuse\"\nrgb = [1, 1, 1]\nmetal = \"silver\"\n"),
         &["line 5", "materials.m.metal", "does not apply"],
     );
+    bad_scene(
+        "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nup = [nan, 1, 0]\nfov = 40\n",
+        &["line 1", "camera.up"],
+    );
     bad_scene("[camera\n", &["line 1"]);
 }

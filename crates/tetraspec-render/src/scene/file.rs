@@ -292,7 +292,7 @@ impl Context<'_> {
         if !position.is_finite() || !look_at.is_finite() || (look_at - position).length() == 0.0 {
             return Err(self.at(&cspan, "camera", "look_at", "must be a point other than the position"));
         }
-        if (look_at - position).cross(up).length() < 1e-6 * (look_at - position).length() {
+        if !up.is_finite() || (look_at - position).cross(up).length() < 1e-6 * (look_at - position).length() {
             return Err(self.at(&cspan, "camera", "up", "must not be parallel to the viewing direction"));
         }
         let camera = Camera::new(position, look_at, up, cam.fov, width, height);
