@@ -1,5 +1,5 @@
 //! A scene ready to render: geometry in a BVH, materials, emitters, camera and settings.
-//! [`file`] reads one from the TOML format of `docs/scenes.md`.
+//! [`file`](mod@file) reads one from the TOML format of `docs/scenes.md`.
 
 pub mod file;
 
