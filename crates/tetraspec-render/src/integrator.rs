@@ -112,9 +112,9 @@ pub fn radiance(scene: &Scene, mut ray: Ray, wl: &mut Wavelengths, sampler: &mut
                     });
                     beta *= Vec4::from_array(f) / p;
                 } else {
-                    wl.terminate_secondary();
+                    let mis = wl.terminate_secondary();
                     let f = chosen.efficiency * g.metal.reflectance(wl.lambda[0], cos_in);
-                    beta = Vec4::new(beta.x * f / p, 0.0, 0.0, 0.0);
+                    beta = Vec4::new(beta.x * f / p * mis, 0.0, 0.0, 0.0);
                 }
                 ray = Ray::new(origin, chosen.direction);
                 specular = true;

@@ -9,14 +9,21 @@
 //! the same density, so the balance heuristic over the four hero choices gives each wavelength
 //! the weight 1/4. When a wavelength-dependent direction is chosen (a diffraction order other
 //! than 0), the three secondary wavelengths are terminated: only the hero's own strategy could
-//! have produced the path, and its weight becomes 1 ([`Wavelengths::terminate_secondary`]).
+//! have produced the rest of the path, so from there on the hero's weight is 1 instead of 1/4.
+//! The integrator applies that factor 4 to the hero's throughput at the termination
+//! ([`Wavelengths::terminate_secondary`]), not to the film weight: light the path gathered
+//! before the termination keeps its weight 1/4 at every wavelength. (Scaling the film weight at
+//! the end instead, as pbrt-v4 does, would weight that earlier light by how likely a later
+//! termination was at the hero wavelength: a colour bias when that depends on the wavelength,
+//! as a grating's efficiencies do.)
 //!
 //! # Spectra
 //!
 //! [`Spd`] holds a spectrum on tetraspec's canonical grid (380-780 nm every 5 nm) in `f32`
 //! and interpolates linearly between samples, as DESIGN.md asks of the renderer.
-//! Emission spectra are normalised so that their luminance is 1 (Y of the radiance with the
-//! CIE 1931 `ybar` integral as unit, the convention of Mitsuba 3 and pbrt-v4), then scaled.
+//! Named illuminants and blackbodies are normalised to luminance 1 (Y of the radiance with the
+//! CIE 1931 `ybar` integral as unit, the convention of Mitsuba 3 and pbrt-v4) before the scene's
+//! scale ([`Spd::normalised`]); see `docs/scenes.md` for RGB and CSV emission.
 
 use glam::Vec4;
 use tetraspec::cie::{Illuminant, Observer};
@@ -67,20 +74,18 @@ impl Wavelengths {
         }
     }
 
-    /// Keep only the hero wavelength from here on.
-    pub fn terminate_secondary(&mut self) {
-        self.secondary_terminated = true;
+    /// Keeps only the hero wavelength from here on. Returns the factor the hero's throughput
+    /// takes (4 the first time, 1 once terminated): its MIS weight for the rest of the path.
+    #[must_use]
+    pub fn terminate_secondary(&mut self) -> f32 {
+        if std::mem::replace(&mut self.secondary_terminated, true) { 1.0 } else { N_LAMBDA as f32 }
     }
 
     /// The Monte Carlo weight of each wavelength's radiance for the film: one over the
-    /// wavelength density (uniform, 1/400 nm) times its MIS weight over the hero choices.
+    /// wavelength density (uniform, 1/400 nm) times its MIS weight over the hero choices (1/4;
+    /// a terminated path's later light carries the rest in the hero's throughput).
     pub fn film_weights(&self) -> Sampled {
-        let span = LAMBDA_HI - LAMBDA_LO;
-        if self.secondary_terminated {
-            Vec4::new(span, 0.0, 0.0, 0.0)
-        } else {
-            Vec4::splat(span / N_LAMBDA as f32)
-        }
+        Vec4::splat((LAMBDA_HI - LAMBDA_LO) / N_LAMBDA as f32)
     }
 }
 
@@ -243,8 +248,10 @@ mod tests {
         // E[sum_k w_k f(l_k)] = int f: for f = 1 the weights sum to the range's width.
         let mut wl = Wavelengths::sample(0.3);
         assert!((wl.film_weights().element_sum() - 400.0).abs() < 1e-3);
-        wl.terminate_secondary();
-        assert!((wl.film_weights().element_sum() - 400.0).abs() < 1e-3);
+        // Terminated, the hero alone carries the path: 4 times its weight, once.
+        assert_eq!(wl.terminate_secondary(), 4.0);
+        assert_eq!(wl.terminate_secondary(), 1.0);
+        assert!((wl.film_weights().x * 4.0 - 400.0).abs() < 1e-3);
     }
 
     #[test]

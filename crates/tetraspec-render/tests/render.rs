@@ -312,3 +312,60 @@ fn mirrors_and_metals_under_a_uniform_sky_show_their_reflectance() {
     let munsell = centre_y("type = \"diffuse\"\nnamed = \"5R 4/14\"");
     assert!((munsell - expected).abs() < 0.02 * expected, "Munsell 5R 4/14: {munsell}, expected {expected}");
 }
+
+#[test]
+fn light_gathered_before_a_diffraction_keeps_its_colour() {
+    // A white patch lit by a small lamp through the hole of a large CD hanging above it, face
+    // down. Paths from the patch that reach the disc pick an order other than 0 with a
+    // probability that depends strongly on the hero wavelength (pits of 200 nm: no diffraction
+    // at 400 nm, the most at 800 nm), and with `max_depth = 3` nothing they find afterwards
+    // can add light (the lamp faces down, above the disc). So the patch's colour and
+    // brightness must be the same whether the disc diffracts or simply absorbs: light
+    // gathered before a diffraction keeps the weights it had.
+    let render_with = |disc: &str| {
+        let s = scene(&format!(
+            r#"
+            [render]
+            width = 16
+            height = 16
+            spp = 256
+            max_depth = 3
+            [camera]
+            position = [0, 0.5, 0.001]
+            look_at = [0, 0, 0]
+            fov = 30
+            [materials.white]
+            type = "diffuse"
+            reflectance = 1.0
+            [materials.disc]
+            {disc}
+            [[shapes]]
+            type = "rectangle"
+            material = "white"
+            rotate_x = -90
+            scale = 0.3
+            [[shapes]]
+            type = "disk"
+            center = [0, 1.2, 0]
+            normal = [0, -1, 0]
+            radius = 0.1
+            emission = {{ illuminant = "E", scale = 100 }}
+            [[shapes]]
+            type = "disk"
+            center = [0, 0.8, 0]
+            normal = [0, -1, 0]
+            radius = 1.5
+            inner_radius = 0.15
+            material = "disc"
+            "#
+        ));
+        let img = render(&s, None, &|_| {});
+        let n = img.xyz.len() as f64;
+        let m = [0, 1, 2].map(|c| img.xyz.iter().map(|p| f64::from(p[c])).sum::<f64>() / n);
+        (m[0] / (m[0] + m[1] + m[2]), m[1] / (m[0] + m[1] + m[2]), m[1])
+    };
+    let (xg, yg, lum_g) = render_with("type = \"grating\"\npit_depth_nm = 200");
+    let (xb, yb, lum_b) = render_with("type = \"black\"");
+    assert!((xg - xb).abs() < 0.002 && (yg - yb).abs() < 0.002, "chromaticity ({xg}, {yg}) vs ({xb}, {yb})");
+    assert!((lum_g / lum_b - 1.0).abs() < 0.02, "luminance {lum_g} vs {lum_b}");
+}
