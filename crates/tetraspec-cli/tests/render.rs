@@ -156,5 +156,12 @@ fn bad_scenes_name_the_line_and_the_field() {
         "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nup = [nan, 1, 0]\nfov = 40\n",
         &["line 1", "camera.up"],
     );
+    bad_scene(
+        &format!(
+            "{HEAD}[[shapes]]\ntype = \"rectangle\"\ntranslate = [nan, 0, 0]\nemission = {{ rgb = [1, 1, 1] }}\n"
+        ),
+        &["line 5", "shapes[0].translate", "finite"],
+    );
+    bad_scene(&format!("[render]\nmax_depth = 5000\n{HEAD}"), &["line 1", "render.max_depth", "1000"]);
     bad_scene("[camera\n", &["line 1"]);
 }

@@ -28,8 +28,6 @@ pub fn radiance(scene: &Scene, mut ray: Ray, wl: &mut Wavelengths, sampler: &mut
     let mut specular = true;
     let mut bsdf_pdf = 0.0;
     let mut prev = ray.origin;
-    let mut orders = [grating::Order { m: 0, direction: Vec3A::ZERO, efficiency: 0.0 };
-        2 * grating::MAX_ORDER as usize + 1];
     for depth in 1..=settings.max_depth {
         let Some(hit) = scene.intersect(&ray) else {
             if let Some(bg) = scene.background() {
@@ -91,6 +89,8 @@ pub fn radiance(scene: &Scene, mut ray: Ray, wl: &mut Wavelengths, sampler: &mut
             Material::Grating(g) => {
                 let Shape::Disk(disk) = prim.shape else { break };
                 let r = Grating::radial(hit.point, disk.centre, disk.normal);
+                let mut orders =
+                    [grating::Order { m: 0, direction: Vec3A::ZERO, efficiency: 0.0 }; grating::ORDERS];
                 let k = g.orders(ray.direction, n, r, wl.lambda[0], &mut orders);
                 let total: f32 = orders[..k].iter().map(|o| o.efficiency).sum();
                 if total.is_nan() || total <= 0.0 {
@@ -103,7 +103,9 @@ pub fn radiance(scene: &Scene, mut ray: Ray, wl: &mut Wavelengths, sampler: &mut
                         u -= o.efficiency;
                         u < 0.0
                     })
-                    .unwrap_or(&orders[k - 1]);
+                    // Rounding can leave u >= 0 past the last order: the last that carries light.
+                    .or_else(|| orders[..k].iter().rev().find(|o| o.efficiency > 0.0))
+                    .expect("total > 0, so some order carries light");
                 let p = chosen.efficiency / total;
                 let cos_in = -ray.direction.dot(n);
                 if chosen.m == 0 {

@@ -55,9 +55,9 @@ pub fn render(scene: &Scene, bands: Option<Bands>, progress: &(dyn Fn(u64) + Syn
             out
         })
         .collect();
-    let mut sums = vec![PixelSum::new(bands); w * h];
-    for (i, s) in rendered.into_iter().flatten() {
-        sums[i] = s;
-    }
+    // Every pixel comes once: in index order they are the image, moved, not copied.
+    let mut sums: Vec<(usize, PixelSum)> = rendered.into_iter().flatten().collect();
+    sums.sort_unstable_by_key(|(i, _)| *i);
+    let sums: Vec<PixelSum> = sums.into_iter().map(|(_, s)| s).collect();
     Image::from_sums(w, h, &sums, spp)
 }

@@ -187,8 +187,8 @@ pub fn blackbody(kelvin: f64) -> Spd {
 #[derive(Clone, Debug)]
 pub struct Cmf {
     xyz: [[f32; 3]; SAMPLES],
-    /// `int ybar dlambda` over the grid, nm.
-    y_integral: f32,
+    /// One over `int ybar dlambda` over the grid, 1/nm.
+    inv_y_integral: f32,
 }
 
 impl Cmf {
@@ -202,7 +202,7 @@ impl Cmf {
         // Trapezoids of the piecewise-linear curve the renderer samples.
         let y = c[1].values();
         let y_integral = (y.iter().sum::<f64>() - 0.5 * (y[0] + y[SAMPLES - 1])) * LAMBDA_STEP;
-        Cmf { xyz, y_integral: y_integral as f32 }
+        Cmf { xyz, inv_y_integral: (1.0 / y_integral) as f32 }
     }
 
     /// `xbar, ybar, zbar` at `lambda`, divided by the `ybar` integral: a radiance of 1 at
@@ -211,8 +211,7 @@ impl Cmf {
     pub fn eval(&self, lambda: f32) -> [f32; 3] {
         let (j, f) = grid_position(lambda);
         let (a, b) = (self.xyz[j], self.xyz[j + 1]);
-        let k = 1.0 / self.y_integral;
-        [0, 1, 2].map(|c| (a[c] + f * (b[c] - a[c])) * k)
+        [0, 1, 2].map(|c| (a[c] + f * (b[c] - a[c])) * self.inv_y_integral)
     }
 }
 

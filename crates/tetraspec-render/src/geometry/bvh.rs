@@ -13,9 +13,13 @@ const BINS: usize = 16;
 const MAX_LEAF_SAH: usize = 8;
 /// Below this depth splits follow the SAH; deeper, the median (so the depth stays bounded).
 const SAH_DEPTH: usize = 40;
-/// Each visit pushes at most 3 more entries than it pops, and the tree is at most about 40
-/// levels deep.
-const STACK: usize = 160;
+/// Entries of the traversal stack. A visit takes one entry and leaves at most four, once per
+/// level of the four-wide tree, which is no deeper than the binary one: SAH splits down to
+/// [`SAH_DEPTH`], then median splits, at most 27 more levels below [`MAX_PRIMITIVES`]; so
+/// `1 + 3 (SAH_DEPTH + 27)` entries always suffice.
+const STACK: usize = 3 * (SAH_DEPTH + 27) + 4;
+/// Leaf references hold the first primitive in 27 bits.
+pub const MAX_PRIMITIVES: usize = 1 << 27;
 /// A child reference with this bit set is a leaf: `(first << 4) | count`.
 const LEAF: u32 = 1 << 31;
 
@@ -56,7 +60,11 @@ struct Item {
 
 impl Bvh {
     /// Builds the hierarchy over `prims`.
+    ///
+    /// # Panics
+    /// With more than [`MAX_PRIMITIVES`] primitives (scene files are refused before that).
     pub fn new(prims: Vec<Primitive>) -> Self {
+        assert!(prims.len() <= MAX_PRIMITIVES, "a BVH holds at most {MAX_PRIMITIVES} primitives");
         let mut items: Vec<Item> = prims
             .iter()
             .enumerate()
@@ -146,7 +154,9 @@ impl Bvh {
             leaf(&mut ray, self.root);
             return best;
         }
-        let inv = ray.direction.recip();
+        // A zero direction component would make 0 * inf = NaN in the slab tests, which SIMD
+        // min/max treat differently across targets: a huge finite reciprocal instead.
+        let inv = ray.direction.recip().clamp(Vec3A::splat(-1e30), Vec3A::splat(1e30));
         let (ix, iy, iz) = (Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z));
         let (ox, oy, oz) = (
             Vec4::splat(ray.origin.x * inv.x),
@@ -334,6 +344,30 @@ mod tests {
     use super::*;
     use crate::geometry::{Shape, Sphere};
     use tetraspec::random::SplitMix64;
+
+    #[test]
+    fn axis_parallel_rays_along_box_planes_still_hit() {
+        // Direction components of exactly 0 from origins on the boxes' planes: 0 * inf would be
+        // NaN in the slab test.
+        use crate::geometry::Quad;
+        use glam::Vec2;
+        let quad = |corner: Vec3A, size: f32| Primitive {
+            shape: Shape::Quad(Quad::new(corner, Vec3A::X * size, Vec3A::Y * size, [Vec2::ZERO; 3])),
+            material: 0,
+            emitter: None,
+        };
+        let mut quads: Vec<Primitive> =
+            (0..6).map(|i| quad(Vec3A::new(-1.0, -1.0, -(i as f32)), 2.0)).collect();
+        quads.extend((0..6).map(|i| quad(Vec3A::new(0.0, 0.0, -0.5 - i as f32), 1.0)));
+        let bvh = Bvh::new(quads);
+        // Origins on other boxes' planes (x = 0 and y = 0 below), inside the quads.
+        for origin in [Vec3A::new(-0.999, 0.5, 1.0), Vec3A::new(0.0, 0.0, 1.0), Vec3A::new(0.5, 0.0, 1.0)] {
+            let ray = Ray::new(origin, Vec3A::NEG_Z);
+            let hit = bvh.intersect(&ray).map(|h| h.0);
+            assert_eq!(hit, Some(1.0), "from {origin}");
+            assert!(bvh.occluded(&ray));
+        }
+    }
 
     #[test]
     fn finds_the_same_nearest_hit_as_a_linear_scan() {

@@ -8,9 +8,6 @@ pub use shapes::{Disk, Primitive, Quad, Shape, Sphere, Triangle};
 
 use glam::{Vec2, Vec3A};
 
-/// Offset of a ray's origin from the surface it leaves, relative to the scene's size.
-pub const RAY_EPSILON: f32 = 1e-4;
-
 /// A ray `origin + t direction` for `t` in (0, `t_max`).
 #[derive(Clone, Copy, Debug)]
 pub struct Ray {
@@ -45,7 +42,7 @@ pub struct Hit {
     pub normal: Vec3A,
     /// Texture coordinates.
     pub uv: Vec2,
-    /// Index of the shape (into the scene's shape list).
+    /// Index of the primitive, in the BVH's order ([`crate::scene::Scene::primitive`]).
     pub shape: u32,
 }
 

@@ -26,7 +26,9 @@
 //! - `eta_0 = 1 - 2 a (1 - a) (1 - cos phi)`,
 //! - `eta_m = 2 (1 - cos phi) sin^2(pi m a) / (pi m)^2` for `m != 0`,
 //!
-//! which sum to 1 over all orders (Parseval); the shares of evanescent orders are lost. The
+//! which sum to 1 over all orders (Parseval) when they share one phase (an order's own exit
+//! angle changes its phase a little, so the sum can differ from 1 by a few per cent at large
+//! angles); the shares of evanescent orders are lost. The
 //! reflected power itself is the Fresnel reflectance of the metal layer (aluminium by default).
 //! Defaults: `h` = 130 nm, a = 0.35 (pits about 0.5-0.6 um wide on a 1.6 um pitch; an optical
 //! depth near a quarter of a green wavelength makes the first orders bright across the visible
@@ -45,9 +47,13 @@ use glam::Vec3A;
 
 use super::conductor::Metal;
 
-/// Orders beyond this are never considered (a 1.6 um pitch has at most 4 propagating orders
-/// each side at 380 nm).
-pub const MAX_ORDER: i32 = 8;
+/// The largest pitch accepted, nm: it keeps every propagating order within [`MAX_ORDER`].
+pub const MAX_PITCH_NM: f32 = 5000.0;
+/// The largest order number that can propagate at the largest pitch and the shortest
+/// wavelength (`|m| lambda / d < 2`, at grazing incidence).
+pub const MAX_ORDER: i32 = 27;
+/// Room for every order `-MAX_ORDER..=MAX_ORDER`.
+pub const ORDERS: usize = 2 * MAX_ORDER as usize + 1;
 
 /// A reflection grating with concentric tracks around `centre`.
 #[derive(Clone, Debug, PartialEq)]
@@ -108,17 +114,17 @@ impl Grating {
     }
 
     /// Every propagating order at `lambda`, written into `out`; returns how many.
-    pub fn orders(
-        &self,
-        w_in: Vec3A,
-        n: Vec3A,
-        r: Vec3A,
-        lambda: f32,
-        out: &mut [Order; 2 * MAX_ORDER as usize + 1],
-    ) -> usize {
+    pub fn orders(&self, w_in: Vec3A, n: Vec3A, r: Vec3A, lambda: f32, out: &mut [Order; ORDERS]) -> usize {
         let cos_in = -w_in.dot(n);
+        // |t + x r| < 1 for x = m lambda / d between the roots of x^2 + 2 b x + c - 1 = 0.
+        let t = w_in - w_in.dot(n) * n;
+        let (b, c) = (t.dot(r), t.length_squared());
+        let root = (b * b - c + 1.0).max(0.0).sqrt();
+        let k = self.pitch_nm / lambda;
+        let lo = (((-b - root) * k).floor() as i32).max(-MAX_ORDER);
+        let hi = (((-b + root) * k).ceil() as i32).min(MAX_ORDER);
         let mut count = 0;
-        for m in -MAX_ORDER..=MAX_ORDER {
+        for m in lo..=hi {
             if let Some(direction) = self.order_direction(w_in, n, r, m, lambda) {
                 let efficiency = self.efficiency(m, lambda, cos_in, direction.dot(n));
                 out[count] = Order { m, direction, efficiency };
@@ -152,7 +158,7 @@ mod tests {
         let theta_i = 30f32.to_radians();
         let w_in = Vec3A::new(theta_i.sin(), 0.0, -theta_i.cos());
         for lambda in [400.0, 532.0, 700.0] {
-            let mut buf = [Order { m: 0, direction: Vec3A::ZERO, efficiency: 0.0 }; 17];
+            let mut buf = [Order { m: 0, direction: Vec3A::ZERO, efficiency: 0.0 }; ORDERS];
             let k = g.orders(w_in, n, r, lambda, &mut buf);
             assert!(k >= 3);
             for o in &buf[..k] {

@@ -90,10 +90,3 @@ pub enum Material {
     /// Absorbs everything (an emitter's back, say).
     Black,
 }
-
-impl Material {
-    /// Whether it scatters only into discrete directions (no light sampling).
-    pub fn is_specular(&self) -> bool {
-        !matches!(self, Material::Diffuse(_))
-    }
-}

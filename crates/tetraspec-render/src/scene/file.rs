@@ -18,7 +18,7 @@ use toml::Spanned;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::geometry::{Disk, Primitive, Quad, Shape, Sphere, Triangle};
-use crate::material::{Grating, Material, Metal, Reflectance};
+use crate::material::{Grating, Material, Metal, Reflectance, grating};
 use crate::scene::{EmitterSpec, Scene, Settings};
 use crate::spectral::{self, Spd};
 use crate::texture::Texture;
@@ -27,8 +27,12 @@ use crate::texture::Texture;
 pub const MAX_RESOLUTION: u32 = 16384;
 /// Most pixels of an image (the film keeps a sum per pixel).
 pub const MAX_PIXELS: u64 = 1 << 26;
-/// Most primitives of a scene (the BVH's leaf references count up to 2^27).
+/// Most primitives of a scene (the BVH holds up to 2^27).
 pub const MAX_PRIMITIVES: usize = 1 << 26;
+/// Longest path accepted (`max_depth`, `rr_depth`).
+pub const MAX_DEPTH: u32 = 1000;
+/// Most samples per pixel accepted.
+pub const MAX_SPP: u32 = 1_000_000;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -249,14 +253,15 @@ impl Context<'_> {
             seed: render.seed.unwrap_or(defaults.seed),
         };
         let (width, height) = (render.width.unwrap_or(256), render.height.unwrap_or(256));
-        for (field, v, lo) in [
-            ("spp", settings.spp, 1),
-            ("max_depth", settings.max_depth, 1),
-            ("width", width, 1),
-            ("height", height, 1),
+        for (field, v, hi) in [
+            ("spp", settings.spp, MAX_SPP),
+            ("max_depth", settings.max_depth, MAX_DEPTH),
+            ("rr_depth", settings.rr_depth.max(1), MAX_DEPTH),
+            ("width", width, MAX_RESOLUTION),
+            ("height", height, MAX_RESOLUTION),
         ] {
-            if v < lo {
-                return Err(self.at(&rspan, "render", field, format!("must be at least {lo}")));
+            if !(1..=hi).contains(&v) {
+                return Err(self.at(&rspan, "render", field, format!("must be from 1 to {hi}")));
             }
         }
         if width > MAX_RESOLUTION || height > MAX_RESOLUTION {
@@ -289,10 +294,15 @@ impl Context<'_> {
         if !(cam.fov > 0.0 && cam.fov < 180.0) {
             return Err(self.at(&cspan, "camera", "fov", "must be between 0 and 180 degrees"));
         }
-        if !position.is_finite() || !look_at.is_finite() || (look_at - position).length() == 0.0 {
-            return Err(self.at(&cspan, "camera", "look_at", "must be a point other than the position"));
+        for (field, v) in [("position", position), ("look_at", look_at), ("up", up)] {
+            if !v.is_finite() {
+                return Err(self.at(&cspan, "camera", field, "must be finite"));
+            }
         }
-        if !up.is_finite() || (look_at - position).cross(up).length() < 1e-6 * (look_at - position).length() {
+        let Some(view) = (look_at - position).try_normalize() else {
+            return Err(self.at(&cspan, "camera", "look_at", "must be a point other than the position"));
+        };
+        if view.cross(up.normalize_or_zero()).length() < 1e-6 {
             return Err(self.at(&cspan, "camera", "up", "must not be parallel to the viewing direction"));
         }
         let camera = Camera::new(position, look_at, up, cam.fov, width, height);
@@ -364,6 +374,14 @@ impl Context<'_> {
             if let Some(e) = &s.emission {
                 let (radiance, two_sided) =
                     self.emission(e, &span, &format!("{table_name}.emission"), table.as_ref())?;
+                if prims[first..].iter().any(|p| !(p.shape.area().is_finite() && p.shape.area() > 0.0)) {
+                    return Err(self.at(
+                        &span,
+                        &table_name,
+                        "emission",
+                        "an emitter needs a finite, non-zero area",
+                    ));
+                }
                 for p in first..prims.len() {
                     emitters.push(EmitterSpec { primitive: p, radiance: radiance.clone(), two_sided });
                 }
@@ -517,12 +535,13 @@ impl Context<'_> {
                 let mut g = Grating::cd();
                 g.metal = metal("aluminium")?;
                 if let Some(p) = m.pitch_um {
-                    if !(p > 0.1 && p < 100.0) {
+                    if !(p >= 0.1 && p * 1000.0 <= grating::MAX_PITCH_NM) {
+                        let most = grating::MAX_PITCH_NM / 1000.0;
                         return Err(self.at(
                             span,
                             name,
                             "pitch_um",
-                            "must be between 0.1 and 100 micrometres",
+                            format!("must be from 0.1 to {most} micrometres"),
                         ));
                     }
                     g.pitch_nm = p * 1000.0;
@@ -587,7 +606,11 @@ impl Context<'_> {
             }
             s
         };
-        Ok((spd.scaled(e.scale), e.two_sided))
+        let spd = spd.scaled(e.scale);
+        if spd.values().iter().any(|v| !v.is_finite()) {
+            return Err(self.at(span, name, "scale", "makes the radiance overflow"));
+        }
+        Ok((spd, e.two_sided))
     }
 
     fn transform(&self, s: &ShapeSpec, span: &std::ops::Range<usize>, name: &str) -> Result<Affine3A> {
@@ -621,6 +644,16 @@ impl Context<'_> {
                 Some(Scale::Uniform(k)) => Vec3::splat(k),
                 Some(Scale::Axes(a)) => Vec3::from(a),
             };
+            let finite = [
+                ("translate", s.translate.is_none_or(|t| t.iter().all(|v| v.is_finite()))),
+                ("rotate_x", s.rotate_x.is_none_or(f32::is_finite)),
+                ("rotate_y", s.rotate_y.is_none_or(f32::is_finite)),
+                ("rotate_z", s.rotate_z.is_none_or(f32::is_finite)),
+                ("scale", scale.is_finite()),
+            ];
+            if let Some((field, _)) = finite.iter().find(|(_, ok)| !ok) {
+                return Err(self.at(span, name, field, "must be finite"));
+            }
             let rot = glam::Quat::from_rotation_z(s.rotate_z.unwrap_or(0.0).to_radians())
                 * glam::Quat::from_rotation_y(s.rotate_y.unwrap_or(0.0).to_radians())
                 * glam::Quat::from_rotation_x(s.rotate_x.unwrap_or(0.0).to_radians());
@@ -725,9 +758,9 @@ impl Context<'_> {
                     ));
                 }
                 let normal = point(s.normal.or(Some([0.0, 1.0, 0.0])), "normal")?;
-                let normal = normal
-                    .try_normalize()
-                    .ok_or_else(|| self.at(span, name, "normal", "must not be zero"))?;
+                let normal = normal.try_normalize().ok_or_else(|| {
+                    self.at(span, name, "normal", "must be a direction (not zero, not huge)")
+                })?;
                 Ok(vec![Shape::Disk(Disk {
                     centre: point(s.center, "center")?,
                     normal,
@@ -751,6 +784,9 @@ impl Context<'_> {
         let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
         let (models, _) = tobj::load_obj(path, &opts).map_err(|e| e.to_string())?;
         let mut out = Vec::new();
+        // A mirroring transform flips the winding: undo it, so that the normal stays the
+        // transformed one (as for rectangles and cubes).
+        let mirrored = m.matrix3.determinant() < 0.0;
         for model in &models {
             let mesh = &model.mesh;
             let pos = |i: u32| {
@@ -765,15 +801,16 @@ impl Context<'_> {
                 if f.iter().any(|&i| i as usize * 3 + 2 >= mesh.positions.len()) {
                     return Err("a face refers to a vertex that is not there".into());
                 }
-                // A mirroring transform flips the winding: undo it, so that the normal stays the
-                // transformed one (as for rectangles and cubes).
-                let corners = if m.matrix3.determinant() < 0.0 { [0, 2, 1] } else { [0, 1, 2] };
+                let corners = if mirrored { [0, 2, 1] } else { [0, 1, 2] };
                 let p = corners.map(|k| m.transform_point3a(pos(f[k])));
                 if p.iter().any(|v| !v.is_finite()) {
                     return Err("a vertex is not a finite point".into());
                 }
                 let t = Triangle::new(p, corners.map(|k| uv(f[k])));
-                if t.area() > 0.0 {
+                if t.n != Vec3A::ZERO {
+                    if out.len() == MAX_PRIMITIVES {
+                        return Err(format!("more than {MAX_PRIMITIVES} triangles"));
+                    }
                     out.push(Shape::Triangle(t));
                 }
             }

@@ -116,15 +116,18 @@ impl Scene {
             .iter()
             .map(|e| e.area * e.radiance.luminance().max(1e-12) * if e.two_sided { 2.0 } else { 1.0 })
             .collect();
-        let total: f32 = power.iter().sum();
         let mut acc = 0.0;
-        let light_cdf = power
+        let mut light_cdf: Vec<f32> = power
             .iter()
             .map(|p| {
-                acc += p / total;
+                acc += p;
                 acc
             })
             .collect();
+        // Divided by the sum itself, so that the last entry is exactly 1.
+        for c in &mut light_cdf {
+            *c /= acc;
+        }
         let epsilon = 1e-5 * bvh.bounds().diagonal().max(1.0);
         Scene {
             bvh,
@@ -205,11 +208,6 @@ impl Scene {
     #[inline]
     pub fn emitter(&self, index: u32) -> &Emitter {
         &self.emitters[index as usize]
-    }
-
-    /// Whether the scene has emitters to sample.
-    pub fn has_emitters(&self) -> bool {
-        !self.emitters.is_empty()
     }
 
     fn selection_probability(&self, e: usize) -> f32 {
