@@ -28,8 +28,8 @@ enum What {
         json: bool,
     },
     /// Rendering the Cornell box (scenes/cornell-box.toml at 256 x 256): samples per second
-    /// with 1 and 2 threads, against the same render without the BVH (every primitive tested
-    /// for every ray), measured in the same run.
+    /// with 1 and 2 threads (best of three runs each), against the same render without the BVH
+    /// (every primitive tested for every ray), measured in the same run.
     Render {
         /// Samples per pixel of the timed renders (the baseline uses an eighth of them).
         #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(8..=4096))]
@@ -206,11 +206,19 @@ const MITSUBA_SCALAR_SPECTRAL: f64 = 0.56e6;
 fn render(path: &std::path::Path, spp: u32, as_json: bool) -> Result<()> {
     let mut scene = tetraspec_render::scene::file::read(path)?;
     let pixels = f64::from(scene.camera().width() * scene.camera().height());
+    // Best of three runs after a warm-up: the figure of the machine, not of a moment's noise.
     let time = |scene: &tetraspec_render::scene::Scene, threads: usize| -> Result<f64> {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-        let start = Instant::now();
-        black_box(pool.install(|| tetraspec_render::render::render(scene, None, &|_| {})));
-        Ok(pixels * f64::from(scene.settings().spp) / start.elapsed().as_secs_f64())
+        let mut warm = scene.clone();
+        warm.settings_mut().spp = 1;
+        black_box(pool.install(|| tetraspec_render::render::render(&warm, None, &|_| {})));
+        let mut best = 0f64;
+        for _ in 0..3 {
+            let start = Instant::now();
+            black_box(pool.install(|| tetraspec_render::render::render(scene, None, &|_| {})));
+            best = best.max(pixels * f64::from(scene.settings().spp) / start.elapsed().as_secs_f64());
+        }
+        Ok(best)
     };
     scene.settings_mut().spp = spp;
     let one = time(&scene, 1)?;

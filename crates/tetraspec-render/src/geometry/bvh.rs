@@ -163,54 +163,62 @@ impl Bvh {
             Vec4::splat(ray.origin.y * inv.y),
             Vec4::splat(ray.origin.z * inv.z),
         );
-        let mut stack = [(0u32, 0f32); STACK];
-        let mut sp = 0;
-        let mut node = self.root;
-        loop {
-            let n = &self.nodes[node as usize];
-            let (ax, bx) = (n.min[0] * ix - ox, n.max[0] * ix - ox);
-            let (ay, by) = (n.min[1] * iy - oy, n.max[1] * iy - oy);
-            let (az, bz) = (n.min[2] * iz - oz, n.max[2] * iz - oz);
-            let near = ax.min(bx).max(ay.min(by)).max(az.min(bz).max(Vec4::ZERO));
-            let far = ax.max(bx).min(ay.max(by)).min(az.max(bz).min(Vec4::splat(ray.t_max)));
-            let mask = near.cmple(far).bitmask() & n.used;
-            // The hit children, nearest last, onto the stack; then go on with the top.
-            let mut hits = [(0u32, 0f32); 4];
-            let mut k = 0;
-            for lane in 0..4 {
-                if mask & (1 << lane) != 0 {
-                    let entry = (n.child[lane], near[lane]);
-                    let mut j = k;
-                    while j > 0 && hits[j - 1].1 < entry.1 {
-                        hits[j] = hits[j - 1];
-                        j -= 1;
+        // The stack lives with the thread: no 1.6 kB to clear for every ray.
+        STACK_BUFFER.with_borrow_mut(|stack| {
+            let mut sp = 0;
+            let mut node = self.root;
+            loop {
+                let n = &self.nodes[node as usize];
+                let (ax, bx) = (n.min[0] * ix - ox, n.max[0] * ix - ox);
+                let (ay, by) = (n.min[1] * iy - oy, n.max[1] * iy - oy);
+                let (az, bz) = (n.min[2] * iz - oz, n.max[2] * iz - oz);
+                let near = ax.min(bx).max(ay.min(by)).max(az.min(bz).max(Vec4::ZERO));
+                let far = ax.max(bx).min(ay.max(by)).min(az.max(bz).min(Vec4::splat(ray.t_max)));
+                let mask = near.cmple(far).bitmask() & n.used;
+                // The hit children, nearest last, onto the stack; then go on with the top.
+                let mut hits = [(0u32, 0f32); 4];
+                let mut k = 0;
+                for lane in 0..4 {
+                    if mask & (1 << lane) != 0 {
+                        let entry = (n.child[lane], near[lane]);
+                        let mut j = k;
+                        while j > 0 && hits[j - 1].1 < entry.1 {
+                            hits[j] = hits[j - 1];
+                            j -= 1;
+                        }
+                        hits[j] = entry;
+                        k += 1;
                     }
-                    hits[j] = entry;
-                    k += 1;
                 }
+                for &h in &hits[..k] {
+                    stack[sp] = h;
+                    sp += 1;
+                }
+                node = loop {
+                    if sp == 0 {
+                        return;
+                    }
+                    sp -= 1;
+                    let (c, t) = stack[sp];
+                    if t > ray.t_max {
+                        continue;
+                    }
+                    if c & LEAF == 0 {
+                        break c;
+                    }
+                    if leaf(&mut ray, c) {
+                        return;
+                    }
+                };
             }
-            for &h in &hits[..k] {
-                stack[sp] = h;
-                sp += 1;
-            }
-            node = loop {
-                if sp == 0 {
-                    return best;
-                }
-                sp -= 1;
-                let (c, t) = stack[sp];
-                if t > ray.t_max {
-                    continue;
-                }
-                if c & LEAF == 0 {
-                    break c;
-                }
-                if leaf(&mut ray, c) {
-                    return best;
-                }
-            };
-        }
+        });
+        best
     }
+}
+
+thread_local! {
+    static STACK_BUFFER: std::cell::RefCell<Box<[(u32, f32); STACK]>> =
+        std::cell::RefCell::new(Box::new([(0, 0.0); STACK]));
 }
 
 /// Builds the subtree over `items` (which start at primitive `start`): its child reference and
