@@ -187,6 +187,12 @@ fn bad_input_is_exit_code_2_with_one_line() {
     bad(d, &["tetra", "-o", &o("c.svg")], "no colour given");
     bad(d, &["eval", "--reference", "no-such-file.csv", "-o", &o("d.svg")], "no-such-file.csv");
     bad(d, &["metamers", "--reference", FIXTURE_5, "--limit", "0", "-o", &o("e.png")], "--limit");
+    bad(
+        d,
+        &["metamers", "--hex", "#808080", "--limit", "3", "-o", &o("e.png")],
+        "--limit goes with --reference",
+    );
+    bad(d, &["tetra", "--hex", "#f00", "--size", "64x64", "-o", &o("f.png")], "at least");
     // An existing file is kept unless --force; a folder is never replaced.
     fs::write(d.join("keep.svg"), "mine").expect("write");
     bad(d, &["gamut", "-o", &o("keep.svg")], "--force");
@@ -194,4 +200,25 @@ fn bad_input_is_exit_code_2_with_one_line() {
     fs::create_dir(d.join("folder.svg")).expect("mkdir");
     bad(d, &["gamut", "--force", "-o", &o("folder.svg")], "not a regular file");
     fs::remove_dir(d.join("folder.svg")).expect("rmdir");
+}
+
+#[test]
+fn the_swatch_is_the_colour_under_any_illuminant() {
+    // An sRGB grey is grey, and an sRGB red its own red, under A and F11 as under D65: the
+    // swatch is converted with the viewing conditions' own sRGB matrix.
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (hex, fill, light) in
+        [("#808080", "#808080", "A"), ("#c0392b", "#C0392B", "F11"), ("#c0392b", "#C0392B", "D65")]
+    {
+        let text = fs::read_to_string(plot(
+            dir.path(),
+            "s.svg",
+            &["spectrum", "--hex", hex, "--illuminant", light, "--force"],
+        ))
+        .expect("SVG");
+        assert!(
+            text.to_ascii_uppercase().contains(&format!("FILL=\"{fill}\"")),
+            "{hex} under {light}: no {fill} swatch"
+        );
+    }
 }

@@ -1,6 +1,7 @@
 //! A renderer's inner loop: reflectances of RGB texels at a path's four wavelengths, from a
 //! grid table, in constant time and without allocating. The loop below "renders" a texture
-//! under D65 by Monte Carlo over wavelengths and checks that the colours come back.
+//! under D65 by Monte Carlo over wavelengths and prints each texel beside the colour it came
+//! back as.
 //!
 //! ```text
 //! cargo run --release -p tetraspec --example renderer_loop

@@ -40,6 +40,9 @@ struct GamutFigure {
     white: Xyz,
     /// Per kind: its legend label and its colours.
     points: [(String, Vec<Xyz>); 3],
+    /// The working spaces' primaries as this colorimeter makes them (adapted to its white
+    /// where the space's white differs, as `--rgb` inputs are).
+    triangles: Vec<(RgbSpace, [Xyz; 3])>,
     title: String,
 }
 
@@ -73,6 +76,13 @@ pub fn run(args: Args) -> Result<()> {
         uv: args.uv,
         observer: colorimeter.observer(),
         white: colorimeter.white(),
+        triangles: [RgbSpace::Srgb, RgbSpace::DisplayP3, RgbSpace::Rec2020]
+            .into_iter()
+            .map(|space| {
+                let m = colorimeter.rgb_to_xyz(space);
+                (space, [0, 1, 2].map(|k| Xyz::from(m.col(k))))
+            })
+            .collect(),
         points,
         title,
     };
@@ -99,10 +109,6 @@ impl GamutFigure {
             let d = x + y + z;
             (d > 0.0).then(|| (x / d, y / d))
         }
-    }
-
-    fn chromaticity_coords(&self, c: tetraspec::color::Chromaticity) -> (f64, f64) {
-        self.coords(c.to_xyz(1.0)).unwrap_or((0.0, 0.0))
     }
 }
 
@@ -179,9 +185,9 @@ impl Figure for GamutFigure {
         chart.draw_series(ticks).map_err(drawing)?;
 
         // The working-space triangles.
-        for (n, space) in [RgbSpace::Srgb, RgbSpace::DisplayP3, RgbSpace::Rec2020].into_iter().enumerate() {
+        for (n, &(space, primaries)) in self.triangles.iter().enumerate() {
             let mut corners: Vec<(f64, f64)> =
-                space.primaries().into_iter().map(|c| self.chromaticity_coords(c)).collect();
+                primaries.into_iter().map(|c| self.coords(c).unwrap_or((0.0, 0.0))).collect();
             corners.push(corners[0]);
             let colour = palette(n + 3);
             chart

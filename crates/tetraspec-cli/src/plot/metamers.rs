@@ -34,9 +34,9 @@ pub struct Args {
     /// constructions for its colour.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["hex", "rgb", "xyz", "input"])]
     reference: Option<PathBuf>,
-    /// With --reference: how many of its spectra, from the first.
-    #[arg(long, value_name = "N", default_value_t = 12)]
-    limit: usize,
+    /// With --reference: how many of its spectra, from the first (default 12).
+    #[arg(long, value_name = "N", requires = "reference")]
+    limit: Option<usize>,
     #[command(flatten)]
     colours: ColourArgs,
     #[command(flatten)]
@@ -70,14 +70,18 @@ struct Light {
 
 pub fn run(args: Args) -> Result<()> {
     args.out.check()?;
+    if args.reference.is_none() && args.limit.is_some() {
+        bail!("--limit goes with --reference (it counts the reference's spectra)");
+    }
     let colorimeter = args.viewing.colorimeter()?;
     let (queries, measured): (Vec<Query>, Vec<Option<Spectrum>>) = match &args.reference {
         Some(path) => {
             let table = read_spectra_csv(path)?;
-            if args.limit == 0 {
+            let limit = args.limit.unwrap_or(12);
+            if limit == 0 {
                 bail!("--limit must be at least 1");
             }
-            let n = table.len().min(args.limit);
+            let n = table.len().min(limit);
             let queries = (0..n)
                 .map(|i| Query { label: table.names[i].clone(), xyz: colorimeter.xyz(&table.spectra[i]) })
                 .collect();
@@ -119,7 +123,13 @@ pub fn run(args: Args) -> Result<()> {
                         let c = &light.colorimeter;
                         delta_e2000(c.lab(c.xyz(m)), c.lab(xyz))
                     });
-                    (style::display_color(Xyz::from(light.adapt * xyz.to_vec3())), de)
+                    (
+                        style::display_color(
+                            Xyz::from(light.adapt * xyz.to_vec3()),
+                            RgbSpace::Srgb.nominal_xyz_to_rgb(),
+                        ),
+                        de,
+                    )
                 })
             })
             .collect();

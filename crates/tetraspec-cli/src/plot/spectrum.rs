@@ -53,6 +53,8 @@ struct Panel {
 struct SpectrumFigure {
     panels: Vec<Panel>,
     observer: Observer,
+    /// XYZ under the plot's illuminant to linear sRGB, for the swatches.
+    xyz_to_srgb: glam::DMat3,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -109,7 +111,8 @@ pub fn run(args: Args) -> Result<()> {
             others,
         });
     }
-    style::save(&SpectrumFigure { panels, observer: colorimeter.observer() }, &args.out)
+    let xyz_to_srgb = colorimeter.rgb_to_xyz(tetraspec::color::RgbSpace::Srgb).inverse();
+    style::save(&SpectrumFigure { panels, observer: colorimeter.observer(), xyz_to_srgb }, &args.out)
 }
 
 /// Draws one spectrum chart: `lines` as (label, spectrum, colour, width), a wavelength strip
@@ -174,7 +177,13 @@ impl Figure for SpectrumFigure {
             lines.extend(panel.vertices.iter().enumerate().map(|(i, l)| (l, palette(i), 1)));
             let offset = panel.vertices.len();
             lines.extend(panel.others.iter().enumerate().map(|(i, l)| (l, palette(offset + i), 2)));
-            draw_spectra(area, &panel.title, self.observer, &lines, Some(style::display_color(panel.xyz)))?;
+            draw_spectra(
+                area,
+                &panel.title,
+                self.observer,
+                &lines,
+                Some(style::display_color(panel.xyz, self.xyz_to_srgb)),
+            )?;
         }
         Ok(())
     }

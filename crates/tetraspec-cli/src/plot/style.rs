@@ -169,8 +169,12 @@ pub fn palette(i: usize) -> RGBColor {
 
 /// Display colour of an XYZ under D65 (white Y = 1): sRGB-encoded, out-of-gamut colours
 /// clipped, too-bright ones scaled down.
-pub fn display_color(xyz: Xyz) -> RGBColor {
-    let linear = RgbSpace::Srgb.nominal_xyz_to_rgb() * xyz.to_vec3();
+///
+/// `xyz_to_srgb` is the matrix of the viewing conditions the colour was computed under
+/// (`Colorimeter::rgb_to_xyz(RgbSpace::Srgb).inverse()`): an sRGB input then shows as itself
+/// under any illuminant.
+pub fn display_color(xyz: Xyz, xyz_to_srgb: glam::DMat3) -> RGBColor {
+    let linear = xyz_to_srgb * xyz.to_vec3();
     let mut rgb = linear.to_array().map(|v| v.max(0.0));
     let max = rgb.iter().cloned().fold(0.0, f64::max);
     if max > 1.0 {

@@ -40,6 +40,8 @@ struct Row {
     neighbours: Vec<(Corner, DVec3)>,
     /// The blended vertices (points), and the tetrahedron's name.
     vertices: Vec<DVec3>,
+    /// Where a mapped colour was answered (P mapped toward the neutral axis), if it was.
+    answered: Option<DVec3>,
     tetra: String,
     /// Base colours around P.
     context: Vec<DVec3>,
@@ -73,7 +75,9 @@ pub fn run(args: Args) -> Result<()> {
             .collect();
         let vertices: Vec<DVec3> = c.vertices().iter().map(|v| up.base_point(v.index)).collect();
         let tetra: String = c.vertices().iter().filter_map(|v| v.corner).map(|c| format!("{c:?}")).collect();
-        let shown = neighbours.iter().map(|n| n.1).chain(vertices.iter().copied()).chain([p]);
+        let answered = (c.status == tetraspec::construct::Status::Mapped)
+            .then(|| up.to_construction_space(c.output_xyz));
+        let shown = neighbours.iter().map(|n| n.1).chain(vertices.iter().copied()).chain([p]).chain(answered);
         let (mut lo, mut hi) = (p, p);
         for x in shown {
             lo = lo.min(x);
@@ -93,7 +97,7 @@ pub fn run(args: Args) -> Result<()> {
             c.status.name(),
             c.step.name()
         );
-        rows.push(Row { label: q.label.clone(), p, neighbours, vertices, tetra, context, lo, hi });
+        rows.push(Row { label: q.label.clone(), p, neighbours, vertices, answered, tetra, context, lo, hi });
     }
     let space = up.options().space;
     let axes = match space {
@@ -110,6 +114,8 @@ pub fn run(args: Args) -> Result<()> {
 
 /// Width of the legend column, pixels.
 const LEGEND_W: i32 = 250;
+/// The smallest projection panel drawn, pixels (plotters spins on panels too small for axes).
+const MIN_PANEL: u32 = 120;
 
 /// The legend beside a row's projections.
 fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, row: &Row) -> Result<()>
@@ -118,10 +124,15 @@ where
 {
     enum Mark {
         P,
+        Answered,
         Edge,
         Dot(RGBColor, u32),
     }
-    let mut entries = vec![(Mark::P, "P".to_string()), (Mark::Edge, "chosen tetrahedron".to_string())];
+    let blended = if row.vertices.len() == 4 { "chosen tetrahedron" } else { "blended vertices" };
+    let mut entries = vec![(Mark::P, "P".to_string()), (Mark::Edge, blended.to_string())];
+    if row.answered.is_some() {
+        entries.push((Mark::Answered, "P mapped (answered colour)".to_string()));
+    }
     for &(c, _) in &row.neighbours {
         entries.push((Mark::Dot(corner_colour(c), 5), format!("octant neighbour {c:?}")));
     }
@@ -130,6 +141,7 @@ where
         let y = 60 + 26 * k as i32;
         match mark {
             Mark::P => area.draw(&Cross::new((20, y), 6, BLACK.stroke_width(3))),
+            Mark::Answered => area.draw(&Cross::new((20, y), 6, RED_EDGE.stroke_width(3))),
             Mark::Edge => area.draw(&PathElement::new([(8, y), (32, y)], RED_EDGE.stroke_width(2))),
             Mark::Dot(c, r) => area.draw(&Circle::new((20, y), *r, c.filled())),
         }
@@ -163,7 +175,15 @@ impl Figure for TetraFigure {
         for (row, area) in self.rows.iter().zip(&rows) {
             let title = format!("{} in {}: tetrahedron {}", row.label, self.space, row.tetra);
             let area = area.titled(&title, style::title_font()).map_err(drawing)?;
-            let (plots, legend) = area.split_horizontally(area.dim_in_pixel().0 as i32 - LEGEND_W);
+            let (w, h) = area.dim_in_pixel();
+            if w < 3 * MIN_PANEL + LEGEND_W as u32 || h < MIN_PANEL {
+                anyhow::bail!(
+                    "a tetra plot needs at least {} x {} pixels per colour (use --size)",
+                    3 * MIN_PANEL + LEGEND_W as u32,
+                    MIN_PANEL + 40
+                );
+            }
+            let (plots, legend) = area.split_horizontally(w as i32 - LEGEND_W);
             let panels = plots.split_evenly((1, 3));
             for (n, (a, b)) in [(0, 1), (0, 2), (1, 2)].into_iter().enumerate() {
                 self.draw_projection(&panels[n], row, a, b)?;
@@ -236,6 +256,15 @@ impl TetraFigure {
                     + Text::new("P", (9, 3), style::label_font()),
             ))
             .map_err(drawing)?;
+        if let Some(a) = row.answered {
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at(xy(a))
+                        + Cross::new((0, 0), 7, RED_EDGE.stroke_width(3))
+                        + Text::new("P mapped", (9, 3), style::label_font()),
+                ))
+                .map_err(drawing)?;
+        }
         Ok(())
     }
 }
