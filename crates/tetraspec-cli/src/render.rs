@@ -71,6 +71,9 @@ fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
+    if !(args.exposure.is_finite() && args.exposure.abs() <= 64.0) {
+        bail!("--exposure {}: give a number of stops between -64 and 64", args.exposure);
+    }
     let outputs = [&args.output, &args.exr, &args.spectral_exr];
     if outputs.iter().all(|o| o.is_none()) && !args.json {
         bail!("nothing to write: give -o FILE.png, --exr FILE, --spectral-exr FILE or --json");

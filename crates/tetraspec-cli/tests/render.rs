@@ -80,6 +80,8 @@ fn render_refuses_to_overwrite_and_needs_an_output() {
     assert_bad_input(&args, &tetraspec(&args), &["nothing to write"]);
     let args = ["render", CORNELL, "--json", "--resolution", "16000x16000"];
     assert_bad_input(&args, &tetraspec(&args), &["pixels"]);
+    let args = ["render", CORNELL, "--json", "--exposure", "nan"];
+    assert_bad_input(&args, &tetraspec(&args), &["--exposure"]);
     let args = ["render", CORNELL, "--json", "--resolution", "12"];
     assert_eq!(tetraspec(&args).status.code(), Some(2));
 }
