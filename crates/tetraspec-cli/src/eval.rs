@@ -117,7 +117,7 @@ pub fn run(args: Args) -> Result<()> {
         outln!(
             "{}",
             serde_json::to_string_pretty(
-                &json!({ "mode": mode, "setup": setup, "method": format!("{method:?}").to_lowercase(), "report": report, "cube_coverage": cov })
+                &json!({ "mode": mode, "setup": setup, "method": method.name(), "report": report, "cube_coverage": cov })
             )?
         );
     } else {

@@ -28,6 +28,17 @@ pub enum MethodKind {
     Sigmoid,
 }
 
+impl MethodKind {
+    /// The name `--method` takes and reports print.
+    pub fn name(self) -> &'static str {
+        match self {
+            MethodKind::Tetra => "tetra",
+            MethodKind::Grid => "grid",
+            MethodKind::Sigmoid => "sigmoid",
+        }
+    }
+}
+
 /// Choice of method and table.
 #[derive(Args, Clone, Debug)]
 pub struct MethodArgs {
@@ -112,12 +123,7 @@ impl Table {
             }
             other => bail!("{name}: unknown table kind '{other}'"),
         };
-        let asked = match expected {
-            MethodKind::Grid => "grid",
-            MethodKind::Sigmoid => "sigmoid",
-            MethodKind::Tetra => "tetra",
-        };
-        if table.name() != asked {
+        if table.name() != expected.name() {
             bail!("{name}: this is a {} table: use --method {}", table.name(), table.name());
         }
         Ok(table)

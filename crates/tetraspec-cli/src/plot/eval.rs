@@ -13,8 +13,8 @@ use plotters::prelude::*;
 use tetraspec::eval::Errors;
 use tetraspec::spectrum::read_spectra_csv;
 
+use super::CompareArgs;
 use super::style::{self, Figure, OutputArgs, drawing, palette};
-use super::{CompareArgs, method_name};
 use crate::common::{BaseArgs, ViewingArgs};
 use crate::method::MethodKind;
 
@@ -133,7 +133,7 @@ pub fn run(args: Args) -> Result<()> {
     let engines = args.compare.engines(&kinds, &args.base, &args.viewing, space)?;
     let mut methods = Vec::new();
     for (kind, engine) in &engines {
-        methods.push((method_name(*kind), engine.evaluate(&refs)?));
+        methods.push((kind.name(), engine.evaluate(&refs)?));
     }
     let names: Vec<String> = args
         .reference

@@ -63,7 +63,7 @@ pub fn run(args: Args) -> Result<()> {
     let points = std::array::from_fn(|k| {
         let all = std::mem::take(&mut points[k]);
         let label = format!("{} ({})", KINDS[k], all.len());
-        (label, thin(all, args.max_points))
+        (label, style::thin(all, args.max_points))
     });
     let title = format!(
         "{}: {} base colours under {} / {}",
@@ -87,15 +87,6 @@ pub fn run(args: Args) -> Result<()> {
         title,
     };
     style::save(&figure, &args.out)
-}
-
-/// At most `max` of `v`, evenly spaced (all when `max` is 0).
-fn thin(v: Vec<Xyz>, max: usize) -> Vec<Xyz> {
-    if max == 0 || v.len() <= max {
-        return v;
-    }
-    let step = v.len() as f64 / max as f64;
-    (0..max).map(|i| v[(i as f64 * step) as usize]).collect()
 }
 
 impl GamutFigure {

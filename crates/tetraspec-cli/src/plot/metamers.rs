@@ -17,8 +17,8 @@ use tetraspec::cie::{Colorimeter, Illuminant};
 use tetraspec::color::{RgbSpace, Xyz, bradford, delta_e2000};
 use tetraspec::spectrum::{Spectrum, read_spectra_csv};
 
+use super::CompareArgs;
 use super::style::{self, Figure, OutputArgs, drawing};
-use super::{CompareArgs, method_name};
 use crate::colours::{ColourArgs, Query};
 use crate::common::{BaseArgs, ViewingArgs};
 use crate::method::MethodKind;
@@ -136,7 +136,7 @@ pub fn run(args: Args) -> Result<()> {
         rows.push(Row { label: q.label.clone(), swatches });
     }
     let mut columns: Vec<String> = if args.reference.is_some() { vec!["measured".into()] } else { vec![] };
-    columns.extend(kinds.iter().map(|k| method_name(*k).to_string()));
+    columns.extend(kinds.iter().map(|k| k.name().to_string()));
     let title = format!(
         "spectra matched under {} / {}, shown under D65, A and F11 (adapted to D65){}",
         colorimeter.illuminant().name(),

@@ -74,14 +74,6 @@ pub struct CompareArgs {
 }
 
 /// The method's name as the command line writes it.
-pub fn method_name(kind: MethodKind) -> &'static str {
-    match kind {
-        MethodKind::Tetra => "tetra",
-        MethodKind::Grid => "grid",
-        MethodKind::Sigmoid => "sigmoid",
-    }
-}
-
 impl CompareArgs {
     /// The methods given, in order and without repeats, or `default` when none is.
     pub fn kinds(&self, default: &[MethodKind]) -> Vec<MethodKind> {

@@ -10,8 +10,8 @@ use tetraspec::cie::Observer;
 use tetraspec::color::Xyz;
 use tetraspec::spectrum::{Spectrum, wavelengths};
 
+use super::CompareArgs;
 use super::style::{self, Figure, OutputArgs, drawing, palette};
-use super::{CompareArgs, method_name};
 use crate::colours::ColourArgs;
 use crate::common::{BaseArgs, ViewingArgs};
 use crate::method::MethodKind;
@@ -91,8 +91,7 @@ pub fn run(args: Args) -> Result<()> {
         let mut others = Vec::new();
         for (kind, engine) in engines.iter().filter(|(k, _)| *k != MethodKind::Tetra) {
             let a = engine.answer(q.xyz)?;
-            others
-                .push(Line { label: format!("{} ({})", method_name(*kind), a.status), spectrum: a.spectrum });
+            others.push(Line { label: format!("{} ({})", kind.name(), a.status), spectrum: a.spectrum });
         }
         panels.push(Panel {
             title: format!(

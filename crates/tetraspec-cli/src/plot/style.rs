@@ -240,3 +240,12 @@ where
         .draw()
         .map_err(drawing)
 }
+
+/// At most `max` of `v`, evenly spaced (all when `max` is 0): a point cloud thinned for drawing.
+pub fn thin<T: Copy>(v: Vec<T>, max: usize) -> Vec<T> {
+    if max == 0 || v.len() <= max {
+        return v;
+    }
+    let step = v.len() as f64 / max as f64;
+    (0..max).map(|i| v[(i as f64 * step) as usize]).collect()
+}

@@ -86,11 +86,8 @@ pub fn run(args: Args) -> Result<()> {
         let pad = ((hi - lo) * 0.12).max(DVec3::splat(1e-3));
         (lo, hi) = (lo - pad, hi + pad);
         let inside = |x: &DVec3| x.cmpge(lo).all() && x.cmple(hi).all();
-        let mut context: Vec<DVec3> = (0..up.base().len()).map(|i| up.base_point(i)).filter(inside).collect();
-        if context.len() > MAX_CONTEXT {
-            let step = context.len() as f64 / MAX_CONTEXT as f64;
-            context = (0..MAX_CONTEXT).map(|i| context[(i as f64 * step) as usize]).collect();
-        }
+        let context =
+            style::thin((0..up.base().len()).map(|i| up.base_point(i)).filter(inside).collect(), MAX_CONTEXT);
         let tetra = format!(
             "{} ({}, {})",
             if tetra.is_empty() { format!("{} vertices", vertices.len()) } else { tetra },
