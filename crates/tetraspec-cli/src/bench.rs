@@ -41,7 +41,7 @@ enum What {
         #[arg(long)]
         json: bool,
     },
-    /// Direct construction per query, k-d tree against a brute-force octant scan.
+    /// Direct construction per query, spatial index against a brute-force octant scan.
     Construct {
         /// Number of random in-hull colours.
         #[arg(long, default_value_t = 20_000)]
@@ -63,6 +63,11 @@ pub fn run(args: Args) -> Result<()> {
 fn construct(n: usize, as_json: bool) -> Result<()> {
     let up = Upsampler::default_d65();
     let colours = tetraspec::construct::random_in_hull_colours(&up, n, 42);
+    // The index builds its candidate cells after its first few thousand queries; build them
+    // first so that the figures are those of a long batch, and report what that costs.
+    let start = Instant::now();
+    up.prepare();
+    let prepare_ms = start.elapsed().as_secs_f64() * 1e3;
     // One thread: the figure is per core.
     let time = |f: &dyn Fn(tetraspec::color::Xyz), items: &[tetraspec::color::Xyz]| {
         let start = Instant::now();
@@ -71,6 +76,12 @@ fn construct(n: usize, as_json: bool) -> Result<()> {
         }
         start.elapsed().as_secs_f64() * 1e9 / items.len() as f64
     };
+    let search = time(
+        &|c| {
+            black_box(up.octant_neighbours(c));
+        },
+        &colours,
+    );
     let fast = time(
         &|c| {
             black_box(up.upsample_xyz(c).ok());
@@ -88,6 +99,8 @@ fn construct(n: usize, as_json: bool) -> Result<()> {
         let v = json!({
             "construct_ns_per_query": fast,
             "bruteforce_ns_per_query": slow,
+            "octant_search_ns_per_query": search,
+            "index_prepare_ms": prepare_ms,
             "speedup": slow / fast,
             "queries": n,
             "base_size": up.base().len(),
@@ -99,8 +112,10 @@ fn construct(n: usize, as_json: bool) -> Result<()> {
             up.base().len(),
             n
         );
-        outln!("construction (k-d tree)      {fast:>10.0} ns/query");
+        outln!("construction (index)         {fast:>10.0} ns/query");
+        outln!("  of which octant search     {search:>10.0} ns/query");
         outln!("brute-force octant scan      {slow:>10.0} ns/query");
+        outln!("index cells built in         {prepare_ms:>10.0} ms (once, before the timings)");
         outln!("speed-up                     {:>10.1}x", slow / fast);
     }
     Ok(())

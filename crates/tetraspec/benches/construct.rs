@@ -9,10 +9,11 @@ use tetraspec::construct::{Upsampler, random_in_hull_colours};
 
 fn construct(c: &mut Criterion) {
     let up = Upsampler::default_d65();
+    up.prepare();
     let colours = random_in_hull_colours(&up, 4096, 7);
     let mut group = c.benchmark_group("construct");
     let mut i = 0;
-    group.bench_function("kd_tree", |b| {
+    group.bench_function("indexed", |b| {
         b.iter(|| {
             i = (i + 1) % colours.len();
             black_box(up.upsample_xyz(colours[i]).ok())

@@ -168,6 +168,23 @@ fn kd_tree_and_scan_give_the_same_constructions() {
 }
 
 #[test]
+fn candidate_cells_give_the_scans_constructions() {
+    // The index answers from its candidate cells once prepared: the same octant neighbours,
+    // hence the same vertices and weights, as the scan of every base colour.
+    UP.prepare();
+    let mut rng = tetraspec::random::SplitMix64::new(21);
+    let spread: Vec<Xyz> = (0..1000)
+        .map(|_| UP.colorimeter().rgb_to_xyz_color(RgbSpace::Srgb, [(); 3].map(|_| rng.next_f64())))
+        .collect();
+    for p in random_in_hull_colours(&UP, 3000, 17).into_iter().chain(spread) {
+        assert_eq!(UP.octant_neighbours(p), UP.octant_neighbours_by_scan(p), "{p:?}");
+        let (a, b) = (UP.upsample_xyz(p).unwrap(), UP.upsample_xyz_by_scan(p).unwrap());
+        assert_eq!(a.step, b.step);
+        assert_eq!(a.vertices(), b.vertices(), "{p:?}");
+    }
+}
+
+#[test]
 fn construction_spaces_all_keep_the_guarantees() {
     let base = BaseSet::measured_default().with_bouguer(&Bouguer::default());
     for space in ["xyz", "lab", "srgb", "rec2020"] {

@@ -106,7 +106,18 @@ impl Colorimeter {
     /// The colour of a reflectance.
     pub fn xyz(&self, reflectance: &Spectrum) -> Xyz {
         let r = reflectance.values();
-        let dot = |w: &[f64; SAMPLES]| w.iter().zip(r).map(|(a, b)| a * b).sum::<f64>();
+        // Four partial sums per component: one chain of 81 dependent additions is bound by the
+        // adder's latency, four independent ones overlap.
+        let dot = |w: &[f64; SAMPLES]| {
+            let mut acc = [0.0; 4];
+            for (wc, rc) in w.chunks_exact(4).zip(r.chunks_exact(4)) {
+                for k in 0..4 {
+                    acc[k] += wc[k] * rc[k];
+                }
+            }
+            let tail: f64 = w[SAMPLES / 4 * 4..].iter().zip(&r[SAMPLES / 4 * 4..]).map(|(a, b)| a * b).sum();
+            (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+        };
         Xyz::new(dot(&self.weights[0]), dot(&self.weights[1]), dot(&self.weights[2]))
     }
 

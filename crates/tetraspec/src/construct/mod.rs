@@ -182,6 +182,13 @@ impl Upsampler {
         Self::new(base, colorimeter, Options::default())
     }
 
+    /// Builds the spatial index's candidate cells now (a few hundred milliseconds) instead of
+    /// after its first [`index::CELLS_AFTER`] queries; see [`index`]. Results are the same
+    /// either way; only their speed changes.
+    pub fn prepare(&self) {
+        self.tiers.iter().for_each(|t| t.index.prepare());
+    }
+
     /// The base set.
     pub fn base(&self) -> &BaseSet {
         &self.base
@@ -216,6 +223,13 @@ impl Upsampler {
     /// measured (or Bouguer) one, or the nearest synthetic one where the octant has none.
     pub fn octant_neighbours(&self, xyz: Xyz) -> [Option<usize>; 8] {
         let octants = self.octants(self.map.apply(xyz.to_vec3()), false);
+        Corner::ALL.map(|c| octants[c.octant()])
+    }
+
+    /// As [`Upsampler::octant_neighbours`], found by scanning every base colour: the reference
+    /// for tests.
+    pub fn octant_neighbours_by_scan(&self, xyz: Xyz) -> [Option<usize>; 8] {
+        let octants = self.octants(self.map.apply(xyz.to_vec3()), true);
         Corner::ALL.map(|c| octants[c.octant()])
     }
 
@@ -279,6 +293,12 @@ impl Upsampler {
         // rounding) for the spectrum to stay in [0, 1]. The clamp absorbs the last ulp.
         let sum: f64 = blend.iter().map(|v| v.weight).sum();
         blend.iter_mut().for_each(|v| v.weight /= sum);
+        // The base spectra are rarely in cache: ask for all their lines at once, so that the
+        // misses overlap instead of coming one spectrum after the other.
+        for v in &blend {
+            prefetch(self.base.spectrum(v.index).values());
+        }
+
         let spectrum = Spectrum::blend(blend.iter().map(|v| (v.weight, self.base.spectrum(v.index))))
             .map(|v| v.clamp(0.0, 1.0));
         let output = self.colorimeter.xyz(&spectrum);
@@ -358,10 +378,9 @@ impl Upsampler {
             };
             let ids = [a, b, c, d];
             let v = ids.map(|i| self.xyz[i]);
-            let Some(w) = tetra::barycentric(v, p) else {
+            let Some((w, vol)) = tetra::barycentric_and_volume(v, p) else {
                 continue;
             };
-            let vol = tetra::volume(v);
             if best.is_none_or(|b| vol < b.0) {
                 best = Some((vol, ids, w, tet));
             }
@@ -518,6 +537,17 @@ fn finite(xyz: Xyz) -> Result<DVec3> {
         )));
     }
     Ok(xyz.to_vec3())
+}
+
+/// Hints the CPU to load `values` into cache.
+#[inline(always)]
+fn prefetch(values: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in values.chunks(8) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: SSE is part of the x86-64 baseline, and a prefetch never faults.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast()) };
+    }
 }
 
 fn column(x: DVec3) -> [f64; 4] {

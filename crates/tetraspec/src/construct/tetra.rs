@@ -83,21 +83,30 @@ pub const INSIDE_TOLERANCE: f64 = 1e-10;
 /// Barycentric weights of `p` in the tetrahedron `v`, or `None` when the tetrahedron is flat
 /// (volume below `1e-14` of its edge length cubed) or `p` lies outside it.
 pub fn barycentric(v: [DVec3; 4], p: DVec3) -> Option<[f64; 4]> {
-    let t = DMat3::from_cols(v[1] - v[0], v[2] - v[0], v[3] - v[0]);
-    let det = t.determinant();
-    let scale = (v[1] - v[0]).length().max((v[2] - v[0]).length()).max((v[3] - v[0]).length());
-    // Also refuses a NaN determinant.
-    if det.abs().partial_cmp(&(1e-14 * scale * scale * scale)) != Some(std::cmp::Ordering::Greater) {
+    barycentric_and_volume(v, p).map(|(w, _)| w)
+}
+
+/// [`barycentric`] and the tetrahedron's [`volume`], from one determinant.
+pub fn barycentric_and_volume(v: [DVec3; 4], p: DVec3) -> Option<([f64; 4], f64)> {
+    let (a, b, c) = (v[1] - v[0], v[2] - v[0], v[3] - v[0]);
+    // The rows of the inverse of the matrix [a b c] are these cross products over det.
+    let (bc, ca, ab) = (b.cross(c), c.cross(a), a.cross(b));
+    let det = a.dot(bc);
+    let scale2 = a.length_squared().max(b.length_squared()).max(c.length_squared());
+    // |det| > 1e-14 scale^3, squared; also refuses a NaN determinant.
+    if (det * det).partial_cmp(&(1e-28 * scale2 * scale2 * scale2)) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
-    let w = t.inverse() * (p - v[0]);
-    let w = [1.0 - w.x - w.y - w.z, w.x, w.y, w.z];
+    let d = p - v[0];
+    let inv = 1.0 / det;
+    let (x, y, z) = (bc.dot(d) * inv, ca.dot(d) * inv, ab.dot(d) * inv);
+    let w = [1.0 - x - y - z, x, y, z];
     if w.iter().any(|&x| x < -INSIDE_TOLERANCE) {
         return None;
     }
     let clamped = w.map(|x| x.max(0.0));
     let sum: f64 = clamped.iter().sum();
-    Some(clamped.map(|x| x / sum))
+    Some((clamped.map(|x| x / sum), det.abs() / 6.0))
 }
 
 /// The volume of the tetrahedron `v`.

@@ -8,8 +8,18 @@
 //! octant's side, the gap otherwise), so a node is entered only while some octant could still
 //! find a nearer point in it. Octant `o` has bit 0 set for `x >= P.x`, bit 1 for `y >= P.y`,
 //! bit 2 for `z >= P.z` (the paper's `+` is "coordinate at least P's").
+//!
+//! After [`CELLS_AFTER`] octant queries (or on [`OctantIndex::prepare`]) the index also builds
+//! candidate cells (module `cells`): a partition of the points' box whose cells list every point that
+//! can answer a query inside them, nearest the cell first. A query then scans one short list
+//! instead of walking the tree, about twice as fast; the cells take about half a second to
+//! build for the default base, which only pays over thousands of queries. Both give the same
+//! answers as a scan of every point (tested against brute force, also on cell borders).
 
 use glam::DVec3;
+
+mod cells;
+use cells::CandidateCells;
 
 /// Points per leaf.
 pub const LEAF_SIZE: usize = 64;
@@ -64,7 +74,29 @@ pub struct OctantIndex {
     /// The points in their original order.
     by_id: Vec<DVec3>,
     seeds: Option<SeedGrid>,
+    cells: LazyCells,
 }
+
+/// The candidate cells, built once the index has answered [`CELLS_AFTER`] queries: they take
+/// a few hundred milliseconds to build, which only pays over many queries.
+#[derive(Debug, Default)]
+struct LazyCells {
+    cells: std::sync::OnceLock<Option<CandidateCells>>,
+    queries: std::sync::atomic::AtomicUsize,
+}
+
+impl Clone for LazyCells {
+    fn clone(&self) -> Self {
+        LazyCells {
+            cells: self.cells.clone(),
+            queries: self.queries.load(std::sync::atomic::Ordering::Relaxed).into(),
+        }
+    }
+}
+
+/// Octant queries an index answers with the k-d tree alone before it builds its candidate
+/// cells.
+pub const CELLS_AFTER: usize = 4096;
 
 /// Starting bounds for octant queries: a regular grid of cells over the points' bounding box,
 /// each holding, per octant, a point that lies in that octant of *every* point of the cell (the
@@ -99,8 +131,17 @@ impl OctantIndex {
         // Store the points in tree order so that a leaf's points are contiguous in memory.
         let sorted = order.iter().map(|&i| points[i as usize]).collect();
         let Tree { nodes, leaves } = tree;
-        let mut index =
-            OctantIndex { nodes, leaves, root, bounds, points: sorted, order, by_id: points, seeds: None };
+        let mut index = OctantIndex {
+            nodes,
+            leaves,
+            root,
+            bounds,
+            points: sorted,
+            order,
+            by_id: points,
+            seeds: None,
+            cells: LazyCells::default(),
+        };
         if index.len() > 4 * LEAF_SIZE {
             index.seeds = Some(index.seed_grid());
         }
@@ -117,7 +158,7 @@ impl OctantIndex {
             for j in 0..=n {
                 for k in 0..=n {
                     let corner = root.min + cell * DVec3::new(i as f64, j as f64, k as f64);
-                    let hits = self.octant_nearest(corner);
+                    let hits = self.tree_octant_nearest(corner);
                     for (o, hit) in hits.iter().enumerate() {
                         let c = [i, j, k];
                         // The cell whose corner in direction `o` is this grid vertex.
@@ -150,8 +191,45 @@ impl OctantIndex {
 
     /// The nearest point in each octant around `p`; `None` for an empty octant.
     pub fn octant_nearest(&self, p: DVec3) -> [Option<OctantHit>; 8] {
-        let mut best = [f64::INFINITY; 8];
-        let mut index = [u32::MAX; 8];
+        if let Some(scan) = self.cells().and_then(|c| c.scan(&self.points, p)) {
+            let index = scan.point.map(|j| if j == u32::MAX { j } else { self.order[j as usize] });
+            if scan.tree == 0 {
+                return std::array::from_fn(|o| {
+                    (index[o] != u32::MAX).then(|| OctantHit { index: index[o], dist2: scan.best[o] })
+                });
+            }
+            return self.search_tree(p, scan.best, index);
+        }
+        self.tree_octant_nearest(p)
+    }
+
+    /// The candidate cells, once built; the query that reaches [`CELLS_AFTER`] builds them
+    /// (other threads go on with the tree meanwhile).
+    fn cells(&self) -> Option<&CandidateCells> {
+        if let Some(cells) = self.cells.cells.get() {
+            return cells.as_ref();
+        }
+        let n = self.cells.queries.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if n == CELLS_AFTER {
+            self.prepare();
+        }
+        None
+    }
+
+    /// Builds the candidate cells now, if they are not built yet, rather than after
+    /// [`CELLS_AFTER`] queries: for benchmarks, and for callers that know a long batch follows.
+    pub fn prepare(&self) {
+        self.cells.cells.get_or_init(|| {
+            (self.len() > 4 * LEAF_SIZE).then(|| CandidateCells::build(&self.points, self.bounds))
+        });
+    }
+
+    fn tree_octant_nearest(&self, p: DVec3) -> [Option<OctantHit>; 8] {
+        self.search_tree(p, [f64::INFINITY; 8], [u32::MAX; 8])
+    }
+
+    /// The tree search from bests already known (`index` holds original point ids).
+    fn search_tree(&self, p: DVec3, mut best: [f64; 8], mut index: [u32; 8]) -> [Option<OctantHit>; 8] {
         if let Some(grid) = &self.seeds {
             let c = ((p - grid.min) * grid.inv_cell).floor();
             let at = |v: f64| (v.max(0.0) as usize).min(grid.cells - 1);
@@ -160,8 +238,11 @@ impl OctantIndex {
                 // Rounding at cell borders (and queries outside the grid) can put a seed in
                 // another octant of P: such seeds are skipped, never trusted.
                 if i != u32::MAX && octant_of(p, self.points_by_id(i)) == o {
-                    best[o] = p.distance_squared(self.points_by_id(i));
-                    index[o] = i;
+                    let d2 = p.distance_squared(self.points_by_id(i));
+                    if d2 < best[o] {
+                        best[o] = d2;
+                        index[o] = i;
+                    }
                 }
             }
         }
@@ -352,29 +433,66 @@ mod tests {
             .collect()
     }
 
+    fn assert_same(index: &OctantIndex, points: &[DVec3], p: DVec3) {
+        let fast = index.octant_nearest(p);
+        let slow = octant_nearest_brute_force(points, p);
+        for o in 0..8 {
+            match (fast[o], slow[o]) {
+                (None, None) => {}
+                (Some(a), Some(b)) => {
+                    assert_eq!(a.dist2, b.dist2, "octant {o} at {p}");
+                    assert_eq!(octant_of(p, points[a.index as usize]), o);
+                }
+                other => panic!("octant {o} at {p}: {other:?}"),
+            }
+        }
+    }
+
     #[test]
     fn octant_nearest_equals_brute_force() {
         let points = random_points(5000, 1);
-        let index = OctantIndex::new(points.clone());
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(2);
-        for _ in 0..10_000 {
-            let p = DVec3::new(
-                rng.random_range(-0.1..1.1),
-                rng.random_range(-0.1..1.1),
-                rng.random_range(-0.1..1.1),
-            );
-            let fast = index.octant_nearest(p);
-            let slow = octant_nearest_brute_force(&points, p);
-            for o in 0..8 {
-                match (fast[o], slow[o]) {
-                    (None, None) => {}
-                    (Some(a), Some(b)) => {
-                        assert_eq!(a.dist2, b.dist2, "octant {o} at {p}");
-                        assert_eq!(octant_of(p, points[a.index as usize]), o);
-                    }
-                    other => panic!("octant {o} at {p}: {other:?}"),
-                }
+        // The tree alone, then the candidate cells.
+        for prepared in [false, true] {
+            let index = OctantIndex::new(points.clone());
+            if prepared {
+                index.prepare();
+                assert!(index.cells().is_some());
             }
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(2);
+            for _ in 0..10_000 {
+                let p = DVec3::new(
+                    rng.random_range(-0.1..1.1),
+                    rng.random_range(-0.1..1.1),
+                    rng.random_range(-0.1..1.1),
+                );
+                assert_same(&index, &points, p);
+            }
+        }
+    }
+
+    #[test]
+    fn cells_are_built_after_enough_queries() {
+        let points = random_points(2000, 6);
+        let index = OctantIndex::new(points.clone());
+        for k in 0..=CELLS_AFTER {
+            assert!(index.cells.cells.get().is_none(), "built after {k} queries");
+            index.octant_nearest(points[k % points.len()] * 0.99);
+        }
+        assert!(index.cells().is_some());
+    }
+
+    #[test]
+    fn queries_on_cell_borders() {
+        // Cells split at the points' coordinates: queries made of those coordinates sit on
+        // the borders of cells, where a query belongs to the upper cell.
+        let points = random_points(3000, 7);
+        let index = OctantIndex::new(points.clone());
+        index.prepare();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(8);
+        for _ in 0..5000 {
+            let pick = |rng: &mut rand_pcg::Pcg64| points[rng.random_range(0..points.len())];
+            let p = DVec3::new(pick(&mut rng).x, pick(&mut rng).y, pick(&mut rng).z);
+            assert_same(&index, &points, p);
         }
     }
 
@@ -383,6 +501,7 @@ mod tests {
         let mut points = random_points(300, 3);
         points.extend_from_slice(&points.clone()[..50]);
         let index = OctantIndex::new(points.clone());
+        index.prepare();
         for &p in &points[..100] {
             let fast = index.octant_nearest(p);
             let slow = octant_nearest_brute_force(&points, p);
