@@ -27,6 +27,8 @@ const CELL_POINTS: usize = 2;
 /// Split depth limit (the tree of a cell with duplicate points stops splitting here).
 const CELL_DEPTH: usize = 48;
 const LEAF: u8 = 3;
+/// Splits above this depth build their halves in parallel.
+const PARALLEL_DEPTH: usize = 4;
 /// Points kept per cell list.
 const LIST_LENGTH: usize = 256;
 
@@ -111,8 +113,41 @@ impl CandidateCells {
         below.max[axis] = split;
         above.min[axis] = split;
         let (inside_below, inside_above) = inside.split_at_mut(below_count);
-        self.build_node(points, first, below, inside_below, &kept, depth + 1);
-        self.build_node(points, first + 1, above, inside_above, &kept, depth + 1);
+        if depth < PARALLEL_DEPTH {
+            // The halves are independent: build them on two threads, then graft them here.
+            let subtree = |cell: Aabb, inside: &mut [u32]| {
+                let mut part = CandidateCells {
+                    bounds: cell,
+                    nodes: vec![blank],
+                    offsets: Vec::new(),
+                    entries: Vec::new(),
+                };
+                part.build_node(points, 0, cell, inside, &kept, depth + 1);
+                part
+            };
+            let (a, b) = rayon::join(|| subtree(below, inside_below), || subtree(above, inside_above));
+            self.graft(first, a);
+            self.graft(first + 1, b);
+        } else {
+            self.build_node(points, first, below, inside_below, &kept, depth + 1);
+            self.build_node(points, first + 1, above, inside_above, &kept, depth + 1);
+        }
+    }
+
+    /// Moves the cells of `part` (rooted at its node 0) into this tree, its root at `slot`.
+    fn graft(&mut self, slot: usize, part: CandidateCells) {
+        // Part node k >= 1 lands at node_base + k.
+        let node_base = self.nodes.len() as u32 - 1;
+        let (offset_base, entry_base) = (self.offsets.len() as u32, self.entries.len() as u32);
+        let moved: Vec<CellNode> = part
+            .nodes
+            .iter()
+            .map(|n| CellNode { first: n.first + if n.axis == LEAF { offset_base } else { node_base }, ..*n })
+            .collect();
+        self.nodes[slot] = moved[0];
+        self.nodes.extend_from_slice(&moved[1..]);
+        self.offsets.extend(part.offsets.iter().map(|o| o + entry_base));
+        self.entries.extend(part.entries);
     }
 
     fn leaf(&mut self, points: &[DVec3], node: usize, bound: &Bounds, kept: &[u32]) {

@@ -12,7 +12,7 @@
 //! After [`CELLS_AFTER`] octant queries (or on [`OctantIndex::prepare`]) the index also builds
 //! candidate cells (module `cells`): a partition of the points' box whose cells list every point that
 //! can answer a query inside them, nearest the cell first. A query then scans one short list
-//! instead of walking the tree, about twice as fast; the cells take about half a second to
+//! instead of walking the tree, about twice as fast; the cells take about 0.4 s to
 //! build for the default base, which only pays over thousands of queries. Both give the same
 //! answers as a scan of every point (tested against brute force, also on cell borders).
 
