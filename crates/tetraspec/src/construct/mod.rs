@@ -222,14 +222,17 @@ impl Upsampler {
     /// The base spectrum each octant around `xyz` contributes, in corner order A..H: the nearest
     /// measured (or Bouguer) one, or the nearest synthetic one where the octant has none.
     pub fn octant_neighbours(&self, xyz: Xyz) -> [Option<usize>; 8] {
-        let octants = self.octants(self.map.apply(xyz.to_vec3()), false);
-        Corner::ALL.map(|c| octants[c.octant()])
+        self.corner_neighbours(xyz, false)
     }
 
     /// As [`Upsampler::octant_neighbours`], found by scanning every base colour: the reference
     /// for tests.
     pub fn octant_neighbours_by_scan(&self, xyz: Xyz) -> [Option<usize>; 8] {
-        let octants = self.octants(self.map.apply(xyz.to_vec3()), true);
+        self.corner_neighbours(xyz, true)
+    }
+
+    fn corner_neighbours(&self, xyz: Xyz, scan: bool) -> [Option<usize>; 8] {
+        let octants = self.octants(self.map.apply(xyz.to_vec3()), scan);
         Corner::ALL.map(|c| octants[c.octant()])
     }
 

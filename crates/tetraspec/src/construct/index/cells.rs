@@ -20,7 +20,7 @@
 
 use glam::DVec3;
 
-use super::{Aabb, box_dist2};
+use super::{Aabb, box_dist2, select_median};
 
 /// A cell holding at most this many points is not split.
 const CELL_POINTS: usize = 2;
@@ -296,18 +296,7 @@ fn corner(o: usize, plus: DVec3, minus: DVec3) -> DVec3 {
 
 /// The median of `inside` along the cell's longest side, when it splits the cell.
 fn median_split(points: &[DVec3], cell: Aabb, inside: &mut [u32]) -> Option<(usize, f64)> {
-    let extent = cell.max - cell.min;
-    let axis = if extent.x >= extent.y && extent.x >= extent.z {
-        0
-    } else if extent.y >= extent.z {
-        1
-    } else {
-        2
-    };
-    let mid = inside.len() / 2;
-    inside
-        .select_nth_unstable_by(mid, |&a, &b| points[a as usize][axis].total_cmp(&points[b as usize][axis]));
-    let split = points[inside[mid] as usize][axis];
+    let (axis, split) = select_median(points, inside, cell.max - cell.min);
     (split > cell.min[axis] && split < cell.max[axis]).then_some((axis, split))
 }
 

@@ -194,9 +194,7 @@ impl OctantIndex {
         if let Some(scan) = self.cells().and_then(|c| c.scan(&self.points, p)) {
             let index = scan.point.map(|j| if j == u32::MAX { j } else { self.order[j as usize] });
             if scan.tree == 0 {
-                return std::array::from_fn(|o| {
-                    (index[o] != u32::MAX).then(|| OctantHit { index: index[o], dist2: scan.best[o] })
-                });
+                return hits(&scan.best, &index);
             }
             return self.search_tree(p, scan.best, index);
         }
@@ -247,9 +245,7 @@ impl OctantIndex {
             }
         }
         if self.points.is_empty() || !could_improve(&self.bounds, p, &best) {
-            return std::array::from_fn(|o| {
-                (index[o] != u32::MAX).then(|| OctantHit { index: index[o], dist2: best[o] })
-            });
+            return hits(&best, &index);
         }
         let mut stack = [0u32; 64];
         stack[0] = self.root;
@@ -284,7 +280,7 @@ impl OctantIndex {
                 }
             }
         }
-        std::array::from_fn(|o| (index[o] != u32::MAX).then(|| OctantHit { index: index[o], dist2: best[o] }))
+        hits(&best, &index)
     }
 
     /// The `k` nearest points to `p`, nearest first, as (index, squared distance).
@@ -359,19 +355,8 @@ impl Tree {
             self.leaves.push(Leaf { bounds, start: start as u32, end: end as u32 });
             return ((self.leaves.len() - 1) as u32 | LEAF_BIT, bounds);
         }
-        let extent = max - min;
-        let axis = if extent.x >= extent.y && extent.x >= extent.z {
-            0
-        } else if extent.y >= extent.z {
-            1
-        } else {
-            2
-        };
         let mid = slice.len() / 2;
-        slice.select_nth_unstable_by(mid, |&a, &b| {
-            points[a as usize][axis].total_cmp(&points[b as usize][axis])
-        });
-        let split = points[slice[mid] as usize][axis];
+        let (axis, split) = select_median(points, slice, max - min);
         let id = self.nodes.len();
         self.nodes.push(Node { boxes: [bounds; 2], children: [0; 2], axis: axis as u8, split });
         let (left, left_box) = self.build(points, order, start, start + mid);
@@ -380,6 +365,26 @@ impl Tree {
             Node { boxes: [left_box, right_box], children: [left, right], axis: axis as u8, split };
         (id as u32, bounds)
     }
+}
+
+/// Per octant, the point found (`u32::MAX` for none) and its squared distance, as hits.
+fn hits(best: &[f64; 8], index: &[u32; 8]) -> [Option<OctantHit>; 8] {
+    std::array::from_fn(|o| (index[o] != u32::MAX).then(|| OctantHit { index: index[o], dist2: best[o] }))
+}
+
+/// Reorders `ids` so that `ids[len / 2]` is their median along the widest axis of `extent`;
+/// returns that axis and the median's coordinate.
+fn select_median(points: &[DVec3], ids: &mut [u32], extent: DVec3) -> (usize, f64) {
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    let mid = ids.len() / 2;
+    ids.select_nth_unstable_by(mid, |&a, &b| points[a as usize][axis].total_cmp(&points[b as usize][axis]));
+    (axis, points[ids[mid] as usize][axis])
 }
 
 fn box_dist2(node: &Aabb, p: DVec3) -> f64 {
