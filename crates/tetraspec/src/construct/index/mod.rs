@@ -12,9 +12,14 @@
 //! After [`CELLS_AFTER`] octant queries (or on [`OctantIndex::prepare`]) the index also builds
 //! candidate cells (module `cells`): a partition of the points' box whose cells list every point that
 //! can answer a query inside them, nearest the cell first. A query then scans one short list
-//! instead of walking the tree, about twice as fast; the cells take about 0.4 s to
-//! build for the default base, which only pays over thousands of queries. Both give the same
-//! answers as a scan of every point (tested against brute force, also on cell borders).
+//! instead of walking the tree, two to three times as fast; the cells take about 0.4 s to
+//! build for the default base (16 MB), which only pays over thousands of queries. Both give
+//! the same answers as a scan of every point (tested against brute force, also on cell
+//! borders).
+//!
+//! The index keeps its points in its own (tree) order; [`OctantIndex::octant_nearest_positions`]
+//! answers with positions in that order, so that a caller keeping per-point data in the same
+//! order ([`OctantIndex::original_index`]) saves a dependent read per answer.
 
 use glam::DVec3;
 
@@ -69,10 +74,11 @@ pub struct OctantIndex {
     leaves: Vec<Leaf>,
     root: ChildRef,
     bounds: Aabb,
+    /// The points in tree order (their *positions*); queries work on positions and map them
+    /// to original indices last.
     points: Vec<DVec3>,
+    /// The original index of the point at each position.
     order: Vec<u32>,
-    /// The points in their original order.
-    by_id: Vec<DVec3>,
     seeds: Option<SeedGrid>,
     cells: LazyCells,
 }
@@ -138,7 +144,6 @@ impl OctantIndex {
             bounds,
             points: sorted,
             order,
-            by_id: points,
             seeds: None,
             cells: LazyCells::default(),
         };
@@ -175,10 +180,6 @@ impl OctantIndex {
         SeedGrid { min: root.min, inv_cell: DVec3::ONE / cell, cells: n, seeds }
     }
 
-    fn points_by_id(&self, id: u32) -> DVec3 {
-        self.by_id[id as usize]
-    }
-
     /// Number of points.
     pub fn len(&self) -> usize {
         self.points.len()
@@ -191,14 +192,27 @@ impl OctantIndex {
 
     /// The nearest point in each octant around `p`; `None` for an empty octant.
     pub fn octant_nearest(&self, p: DVec3) -> [Option<OctantHit>; 8] {
+        self.octant_nearest_positions(p)
+            .map(|h| h.map(|h| OctantHit { index: self.order[h.index as usize], ..h }))
+    }
+
+    /// As [`OctantIndex::octant_nearest`], with each hit's `index` the point's *position*: the
+    /// index stores its points in its own order, and [`OctantIndex::original_index`] maps a
+    /// position back. A caller that keeps per-point data in position order reads it without
+    /// that extra indirection.
+    pub fn octant_nearest_positions(&self, p: DVec3) -> [Option<OctantHit>; 8] {
         if let Some(scan) = self.cells().and_then(|c| c.scan(&self.points, p)) {
-            let index = scan.point.map(|j| if j == u32::MAX { j } else { self.order[j as usize] });
             if scan.tree == 0 {
-                return hits(&scan.best, &index);
+                return hits(&scan.best, &scan.point);
             }
-            return self.search_tree(p, scan.best, index);
+            return self.search_tree(p, scan.best, scan.point);
         }
         self.tree_octant_nearest(p)
+    }
+
+    /// The original index (in the order the index was built from) of the point at `position`.
+    pub fn original_index(&self, position: u32) -> u32 {
+        self.order[position as usize]
     }
 
     /// The candidate cells, once built; the query that reaches [`CELLS_AFTER`] builds them
@@ -226,7 +240,7 @@ impl OctantIndex {
         self.search_tree(p, [f64::INFINITY; 8], [u32::MAX; 8])
     }
 
-    /// The tree search from bests already known (`index` holds original point ids).
+    /// The tree search from bests already known (`index` holds positions).
     fn search_tree(&self, p: DVec3, mut best: [f64; 8], mut index: [u32; 8]) -> [Option<OctantHit>; 8] {
         if let Some(grid) = &self.seeds {
             let c = ((p - grid.min) * grid.inv_cell).floor();
@@ -235,8 +249,8 @@ impl OctantIndex {
             for (o, &i) in cell.iter().enumerate() {
                 // Rounding at cell borders (and queries outside the grid) can put a seed in
                 // another octant of P: such seeds are skipped, never trusted.
-                if i != u32::MAX && octant_of(p, self.points_by_id(i)) == o {
-                    let d2 = p.distance_squared(self.points_by_id(i));
+                if i != u32::MAX && octant_of(p, self.points[i as usize]) == o {
+                    let d2 = p.distance_squared(self.points[i as usize]);
                     if d2 < best[o] {
                         best[o] = d2;
                         index[o] = i;
@@ -265,7 +279,7 @@ impl OctantIndex {
                     let d2 = p.distance_squared(*q);
                     if d2 < best[o] {
                         best[o] = d2;
-                        index[o] = self.order[start + k];
+                        index[o] = (start + k) as u32;
                     }
                 }
                 continue;
