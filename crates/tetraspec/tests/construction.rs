@@ -10,6 +10,7 @@ use tetraspec::cie::{Colorimeter, ObjectColorSolid};
 use tetraspec::color::{RgbSpace, Xyz};
 use tetraspec::construct::index::octant_of;
 use tetraspec::construct::{Construction, Options, Status, Step, Upsampler, random_in_hull_colours};
+use tetraspec::spectrum::Spectrum;
 
 static UP: LazyLock<Upsampler> = LazyLock::new(Upsampler::default_d65);
 
@@ -154,6 +155,21 @@ fn realisable_colours_of_the_srgb_cube_are_never_mapped() {
                 assert_exact_colour(&c, "sRGB cube");
             }
         }
+    }
+}
+
+#[test]
+fn spectra_are_the_blends_of_their_vertices_at_the_bases_precision() {
+    // The upsampler keeps its base at single precision, and blends exactly those values.
+    let base = UP.base();
+    assert!(base.spectra().iter().all(|s| s.values().iter().all(|&v| f64::from(v as f32) == v)));
+    for c in random_in_hull_colours(&UP, 500, 11) {
+        let got = UP.upsample_xyz(c).unwrap();
+        let blend = Spectrum::blend(got.vertices().iter().map(|v| (v.weight, base.spectrum(v.index))));
+        let d =
+            got.spectrum.values().iter().zip(blend.values()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(d < 1e-15, "{c:?}: {d}");
+        assert_exact_colour(&got, "blend");
     }
 }
 

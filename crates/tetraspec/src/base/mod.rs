@@ -189,6 +189,16 @@ impl BaseSet {
         self.retain(|i| keep[i]);
     }
 
+    /// Rounds every value to the nearest single-precision (`f32`) number: 24 significant bits,
+    /// a relative change below 6e-8, far finer than a measurement's 4 decimals. Values in
+    /// [0, 1] stay in [0, 1]. The upsampler stores its base this way (see
+    /// [`crate::construct::Upsampler`]).
+    pub fn round_to_single_precision(&mut self) {
+        for s in &mut self.spectra {
+            *s = s.map(|v| f64::from(v as f32));
+        }
+    }
+
     /// Keeps the spectra for which `keep(index)` is true.
     pub fn retain(&mut self, keep: impl Fn(usize) -> bool) {
         let idx: Vec<usize> = (0..self.len()).filter(|&i| keep(i)).collect();
@@ -275,6 +285,21 @@ impl BaseSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn single_precision_rounding_keeps_values_and_range() {
+        let base = BaseSet::measured_default();
+        let mut rounded = base.clone();
+        rounded.round_to_single_precision();
+        for (s, r) in base.spectra().iter().zip(rounded.spectra()) {
+            for (&v, &w) in s.values().iter().zip(r.values()) {
+                assert_eq!(f64::from(w as f32), w);
+                assert!((0.0..=1.0).contains(&w));
+                assert!((v - w).abs() <= 6e-8 * v.abs(), "{v} -> {w}");
+            }
+        }
+        assert_ne!(base.fingerprint(), rounded.fingerprint());
+    }
 
     #[test]
     fn embedded_sets_have_their_published_sizes() {

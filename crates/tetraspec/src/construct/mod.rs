@@ -61,11 +61,13 @@
 //! without the surface spectra 1.3% are.
 
 pub mod index;
+mod packed;
 mod result;
 pub mod simplex;
 mod space;
 pub mod tetra;
 
+use result::Blend;
 pub use result::{Construction, Status, Step, Vertex};
 pub use space::ConstructionSpace;
 
@@ -78,6 +80,7 @@ use crate::error::{Error, Result};
 use crate::random::SplitMix64;
 use crate::spectrum::Spectrum;
 use index::OctantIndex;
+use packed::PackedSpectra;
 use space::SpaceMap;
 use tetra::{ALTERNATE_TETRAHEDRA, Corner, PAPER_TETRAHEDRA};
 
@@ -101,6 +104,12 @@ impl Default for Options {
 /// Builds reflectances for colours from a base set; immutable, `Send + Sync`, cheap to query
 /// from many threads.
 ///
+/// The upsampler keeps its base spectra at single precision
+/// ([`BaseSet::round_to_single_precision`]: relative changes below 6e-8, where measurements
+/// carry 4 decimals), which halves the memory a query reads; [`Upsampler::base`] returns them
+/// so rounded, and its base colours are computed from them, so that the colour round trip is
+/// exact to rounding.
+///
 /// ```
 /// use tetraspec::construct::{Status, Upsampler};
 /// use tetraspec::color::RgbSpace;
@@ -116,6 +125,7 @@ impl Default for Options {
 pub struct Upsampler {
     colorimeter: Colorimeter,
     base: BaseSet,
+    packed: PackedSpectra,
     options: Options,
     map: SpaceMap,
     xyz: Vec<DVec3>,
@@ -135,8 +145,10 @@ impl Upsampler {
     /// An upsampler over `base` seen through `colorimeter`.
     ///
     /// Fails when the base set is empty or its colours do not span a volume.
-    pub fn new(base: BaseSet, colorimeter: Colorimeter, options: Options) -> Result<Self> {
+    pub fn new(mut base: BaseSet, colorimeter: Colorimeter, options: Options) -> Result<Self> {
         base.check_not_empty()?;
+        base.round_to_single_precision();
+        let packed = PackedSpectra::new(&base);
         if options.local_candidates < 4 {
             return Err(Error::InvalidParameter("local_candidates must be at least 4".into()));
         }
@@ -149,12 +161,13 @@ impl Upsampler {
         let tiers = [real, surface]
             .into_iter()
             .filter(|ids| !ids.is_empty())
-            .map(|ids| Tier::new(ids, &points))
+            .map(|ids| Tier::new(ids, &points, &xyz))
             .collect();
         let centroid = xyz.iter().sum::<DVec3>() / xyz.len() as f64;
         let mut up = Upsampler {
             colorimeter,
             base,
+            packed,
             options,
             map,
             xyz,
@@ -232,17 +245,13 @@ impl Upsampler {
     }
 
     fn corner_neighbours(&self, xyz: Xyz, scan: bool) -> [Option<usize>; 8] {
-        let octants = self.octants(self.map.apply(xyz.to_vec3()), scan);
-        Corner::ALL.map(|c| octants[c.octant()])
-    }
-
-    /// Octant corners (base indices) by octant code, tier by tier.
-    fn octants(&self, q: DVec3, scan: bool) -> [Option<usize>; 8] {
-        self.fill_from_surface(self.tier_octants(0, q, scan), q, scan)
+        let q = self.map.apply(xyz.to_vec3());
+        let octants = self.fill_from_surface(self.tier_octants(0, q, scan), q, scan);
+        Corner::ALL.map(|c| octants[c.octant()].map(|f| f.index))
     }
 
     /// `found` with its empty octants filled from the synthetic tier, when there is one.
-    fn fill_from_surface(&self, mut found: [Option<usize>; 8], q: DVec3, scan: bool) -> [Option<usize>; 8] {
+    fn fill_from_surface(&self, mut found: [Option<Found>; 8], q: DVec3, scan: bool) -> [Option<Found>; 8] {
         if self.tiers.len() > 1 && found.iter().any(Option::is_none) {
             for (f, s) in found.iter_mut().zip(self.tier_octants(1, q, scan)) {
                 if f.is_none() {
@@ -253,15 +262,19 @@ impl Upsampler {
         found
     }
 
-    /// The nearest point of tier `t` in each octant (base indices, by octant code).
-    fn tier_octants(&self, t: usize, q: DVec3, scan: bool) -> [Option<usize>; 8] {
+    /// The nearest point of tier `t` in each octant, by octant code.
+    fn tier_octants(&self, t: usize, q: DVec3, scan: bool) -> [Option<Found>; 8] {
         let tier = &self.tiers[t];
-        let hits = if scan {
-            index::octant_nearest_brute_force(&tier.points, q)
+        if scan {
+            let hits = index::octant_nearest_brute_force(&tier.points, q);
+            hits.map(|h| h.map(|h| self.found(tier.ids[h.index as usize])))
         } else {
-            tier.index.octant_nearest(q)
-        };
-        hits.map(|h| h.map(|h| tier.ids[h.index as usize]))
+            tier.index.octant_nearest_positions(q).map(|h| h.map(|h| tier.by_position[h.index as usize]))
+        }
+    }
+
+    fn found(&self, index: usize) -> Found {
+        Found { index, xyz: self.xyz[index] }
     }
 
     /// The reflectance for linear RGB of `space`; components outside [0, 1] are colours outside
@@ -291,37 +304,33 @@ impl Upsampler {
         Ok(self.finish(xyz, step, blend))
     }
 
-    fn finish(&self, input: Xyz, step: Step, mut blend: Vec<Vertex>) -> Construction {
+    fn finish(&self, input: Xyz, step: Step, mut blend: Blend) -> Construction {
         // Solvers leave the weights' sum a few ulps off 1; a blend must sum to 1 exactly (to
         // rounding) for the spectrum to stay in [0, 1]. The clamp absorbs the last ulp.
-        let sum: f64 = blend.iter().map(|v| v.weight).sum();
-        blend.iter_mut().for_each(|v| v.weight /= sum);
-        // The base spectra are rarely in cache: ask for all their lines at once, so that the
-        // misses overlap instead of coming one spectrum after the other.
-        for v in &blend {
-            prefetch(self.base.spectrum(v.index).values());
-        }
-
-        let spectrum = Spectrum::blend(blend.iter().map(|v| (v.weight, self.base.spectrum(v.index))))
-            .map(|v| v.clamp(0.0, 1.0));
-        let output = self.colorimeter.xyz(&spectrum);
-        Construction::new(spectrum, step, input, output, self.colorimeter.white(), &blend)
+        let sum: f64 = blend.as_slice().iter().map(|v| v.weight).sum();
+        blend.as_mut_slice().iter_mut().for_each(|v| v.weight /= sum);
+        // Built in place: the result is large (the spectrum alone is 648 bytes), and moving it
+        // costs a fair share of a query.
+        let white = self.colorimeter.white();
+        let mut out = Construction::new(Spectrum::constant(0.0), step, input, white, white, blend);
+        self.packed.blend_into(blend.as_slice(), out.spectrum.values_mut());
+        out.output_xyz = self.colorimeter.xyz(&out.spectrum);
+        out
     }
 
-    fn find_blend(&self, p: DVec3, q: DVec3, scan: bool) -> (Step, Vec<Vertex>) {
+    fn find_blend(&self, p: DVec3, q: DVec3, scan: bool) -> (Step, Blend) {
         let measured = self.tier_octants(0, q, scan);
-        let corners = |octants: [Option<usize>; 8]| Corner::ALL.map(|c| octants[c.octant()]);
-        let primary = corners(measured);
-        if let Some(blend) = self.smallest_containing(p, &primary, &PAPER_TETRAHEDRA) {
+        let primary = &measured;
+        if let Some(blend) = self.smallest_containing(p, primary, &PAPER_TETRAHEDRA) {
             return (Step::PaperTetrahedra, blend);
         }
         if !self.options.fallback {
             return (Step::MappedToHull, self.map_to_hull(p));
         }
-        if let Some(blend) = self.smallest_containing(p, &primary, &ALTERNATE_TETRAHEDRA) {
+        if let Some(blend) = self.smallest_containing(p, primary, &ALTERNATE_TETRAHEDRA) {
             return (Step::AlternateSplit, blend);
         }
-        if let Some(blend) = self.smallest_containing(p, &primary, &ALL_OCTANT_TETRAHEDRA) {
+        if let Some(blend) = self.smallest_containing(p, primary, &ALL_OCTANT_TETRAHEDRA) {
             return (Step::OctantTetrahedra, blend);
         }
         if let Some(blend) = self.local_hull(p, q, &self.tiers[..1]) {
@@ -333,7 +342,7 @@ impl Upsampler {
             let filled = self.fill_from_surface(measured, q, scan);
             let tetrahedra = [&PAPER_TETRAHEDRA[..], &ALTERNATE_TETRAHEDRA[..], &ALL_OCTANT_TETRAHEDRA[..]];
             for tets in tetrahedra.into_iter().filter(|_| filled != measured) {
-                if let Some(blend) = self.smallest_containing(p, &corners(filled), tets) {
+                if let Some(blend) = self.smallest_containing(p, &filled, tets) {
                     return (Step::SurfaceTetrahedra, blend);
                 }
             }
@@ -350,7 +359,7 @@ impl Upsampler {
     }
 
     /// The most local containing tetrahedron among the nearest points of `tiers`.
-    fn local_hull(&self, p: DVec3, q: DVec3, tiers: &[Tier]) -> Option<Vec<Vertex>> {
+    fn local_hull(&self, p: DVec3, q: DVec3, tiers: &[Tier]) -> Option<Blend> {
         let near: Vec<(usize, f64)> = tiers
             .iter()
             .flat_map(|t| {
@@ -365,40 +374,42 @@ impl Upsampler {
         self.hull_blend(p, &candidates, &costs)
     }
 
-    /// Of the tetrahedra whose corners all exist, the smallest that contains `p`.
+    /// Of the tetrahedra whose corners all exist, the smallest that contains `p`; `octants`
+    /// holds the corners by octant code.
     fn smallest_containing(
         &self,
         p: DVec3,
-        corners: &[Option<usize>; 8],
+        octants: &[Option<Found>; 8],
         tets: &[[Corner; 4]],
-    ) -> Option<Vec<Vertex>> {
-        // (volume, base indices, weights, corners) of the smallest so far.
-        type Candidate<'a> = (f64, [usize; 4], [f64; 4], &'a [Corner; 4]);
+    ) -> Option<Blend> {
+        // (volume, corner points, location, corners) of the smallest so far.
+        type Candidate<'a> = (f64, [Found; 4], tetra::Location, &'a [Corner; 4]);
         let mut best: Option<Candidate> = None;
         for tet in tets {
-            let [Some(a), Some(b), Some(c), Some(d)] = tet.map(|k| corners[k as usize]) else {
+            let [Some(a), Some(b), Some(c), Some(d)] = tet.map(|k| octants[k.octant()]) else {
                 continue;
             };
-            let ids = [a, b, c, d];
-            let v = ids.map(|i| self.xyz[i]);
-            let Some((w, vol)) = tetra::barycentric_and_volume(v, p) else {
+            let found = [a, b, c, d];
+            let Some(at) = tetra::locate(found.map(|f| f.xyz), p) else {
                 continue;
             };
+            let vol = at.volume();
             if best.is_none_or(|b| vol < b.0) {
-                best = Some((vol, ids, w, tet));
+                best = Some((vol, found, at, tet));
             }
         }
-        let (_, ids, w, tet) = best?;
+        let (_, found, at, tet) = best?;
+        let w = at.weights();
         Some(
             (0..4)
                 .filter(|&k| w[k] > 0.0)
-                .map(|k| Vertex { index: ids[k], weight: w[k], corner: Some(tet[k]) })
+                .map(|k| Vertex { index: found[k].index, weight: w[k], corner: Some(tet[k]) })
                 .collect(),
         )
     }
 
     /// The least-cost convex combination of `candidates` with colour `p`.
-    fn hull_blend(&self, p: DVec3, candidates: &[usize], costs: &[f64]) -> Option<Vec<Vertex>> {
+    fn hull_blend(&self, p: DVec3, candidates: &[usize], costs: &[f64]) -> Option<Blend> {
         let columns: Vec<[f64; 4]> = candidates.iter().map(|&i| column(self.xyz[i])).collect();
         let sol = simplex::solve(&columns, costs, [p.x, p.y, p.z, 1.0]).ok()?;
         Some(
@@ -422,10 +433,9 @@ impl Upsampler {
         for &i in &self.tiers[0].ids {
             let q = self.points[i];
             let octants = self.tier_octants(1, q, false);
-            let corners = Corner::ALL.map(|c| octants[c.octant()]);
             let inside = [&PAPER_TETRAHEDRA[..], &ALTERNATE_TETRAHEDRA[..], &ALL_OCTANT_TETRAHEDRA[..]]
                 .iter()
-                .any(|tets| self.smallest_containing(self.xyz[i], &corners, tets).is_some());
+                .any(|tets| self.smallest_containing(self.xyz[i], &octants, tets).is_some());
             if !inside {
                 ids.push(i);
             }
@@ -460,7 +470,7 @@ impl Upsampler {
     }
 
     /// The blend for the last point inside the hull on the segment from the anchor to `p`.
-    fn map_to_hull(&self, p: DVec3) -> Vec<Vertex> {
+    fn map_to_hull(&self, p: DVec3) -> Blend {
         let anchor = self.anchor(p);
         let d = p - anchor;
         let ids = self.hull_candidates.get_or_init(|| self.find_hull_candidates());
@@ -485,7 +495,7 @@ impl Upsampler {
                         self.points[a].distance_squared(q).total_cmp(&self.points[b].distance_squared(q))
                     })
                     .expect("the base set is not empty");
-                vec![Vertex { index: i, weight: 1.0, corner: None }]
+                [Vertex { index: i, weight: 1.0, corner: None }].into_iter().collect()
             }
         }
     }
@@ -508,6 +518,14 @@ pub fn random_in_hull_colours(up: &Upsampler, n: usize, seed: u64) -> Vec<Xyz> {
         .collect()
 }
 
+/// A base colour an octant search found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Found {
+    /// Its index in the base set.
+    index: usize,
+    xyz: DVec3,
+}
+
 /// The points of one tier of the base set and their index.
 #[derive(Clone, Debug)]
 struct Tier {
@@ -516,12 +534,22 @@ struct Tier {
     /// Their construction-space coordinates.
     points: Vec<DVec3>,
     index: OctantIndex,
+    /// The points in the index's position order, so that a search's hits lead to their base
+    /// colours in one read (a query is bound by such dependent cache misses).
+    by_position: Vec<Found>,
 }
 
 impl Tier {
-    fn new(ids: Vec<usize>, all: &[DVec3]) -> Self {
+    fn new(ids: Vec<usize>, all: &[DVec3], xyz: &[DVec3]) -> Self {
         let points: Vec<DVec3> = ids.iter().map(|&i| all[i]).collect();
-        Tier { index: OctantIndex::new(points.clone()), ids, points }
+        let index = OctantIndex::new(points.clone());
+        let by_position = (0..ids.len() as u32)
+            .map(|k| {
+                let i = ids[index.original_index(k) as usize];
+                Found { index: i, xyz: xyz[i] }
+            })
+            .collect();
+        Tier { index, ids, points, by_position }
     }
 }
 
@@ -540,17 +568,6 @@ fn finite(xyz: Xyz) -> Result<DVec3> {
         )));
     }
     Ok(xyz.to_vec3())
-}
-
-/// Hints the CPU to load `values` into cache.
-#[inline(always)]
-fn prefetch(values: &[f64]) {
-    #[cfg(target_arch = "x86_64")]
-    for line in values.chunks(8) {
-        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        // SAFETY: SSE is part of the x86-64 baseline, and a prefetch never faults.
-        unsafe { _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast()) };
-    }
 }
 
 fn column(x: DVec3) -> [f64; 4] {

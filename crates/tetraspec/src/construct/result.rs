@@ -98,6 +98,38 @@ pub struct Vertex {
     pub corner: Option<Corner>,
 }
 
+/// The base spectra of a blend: one to four vertices, held inline (a query allocates nothing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Blend {
+    vertices: [Vertex; 4],
+    count: usize,
+}
+
+impl Blend {
+    /// The vertices.
+    pub(crate) fn as_slice(&self) -> &[Vertex] {
+        &self.vertices[..self.count]
+    }
+
+    /// The vertices, to adjust their weights.
+    pub(crate) fn as_mut_slice(&mut self) -> &mut [Vertex] {
+        &mut self.vertices[..self.count]
+    }
+}
+
+impl FromIterator<Vertex> for Blend {
+    /// Collects at most four vertices: a tetrahedron has four corners, and a linear programme
+    /// with four equality constraints (colour and weight sum) at most four basic variables.
+    fn from_iter<I: IntoIterator<Item = Vertex>>(iter: I) -> Self {
+        let mut blend = Blend { vertices: [Vertex { index: 0, weight: 0.0, corner: None }; 4], count: 0 };
+        for v in iter {
+            blend.vertices[blend.count] = v;
+            blend.count += 1;
+        }
+        blend
+    }
+}
+
 /// A constructed reflectance and how it was made.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Construction {
@@ -113,8 +145,7 @@ pub struct Construction {
     pub output_xyz: Xyz,
     /// The illuminant's white, for [`Construction::delta_e2000`].
     pub white: Xyz,
-    vertices: [Vertex; 4],
-    count: usize,
+    blend: Blend,
 }
 
 impl Construction {
@@ -124,20 +155,9 @@ impl Construction {
         input_xyz: Xyz,
         output_xyz: Xyz,
         white: Xyz,
-        blend: &[Vertex],
+        blend: Blend,
     ) -> Self {
-        let mut vertices = [Vertex { index: 0, weight: 0.0, corner: None }; 4];
-        vertices[..blend.len()].copy_from_slice(blend);
-        Construction {
-            spectrum,
-            status: step.status(),
-            step,
-            input_xyz,
-            output_xyz,
-            white,
-            vertices,
-            count: blend.len(),
-        }
+        Construction { spectrum, status: step.status(), step, input_xyz, output_xyz, white, blend }
     }
 
     /// CIEDE2000 between the colour asked for and the colour of the spectrum (CIELAB relative to
@@ -149,7 +169,7 @@ impl Construction {
 
     /// The base spectra blended (one to four), with their weights.
     pub fn vertices(&self) -> &[Vertex] {
-        &self.vertices[..self.count]
+        self.blend.as_slice()
     }
 }
 

@@ -83,30 +83,63 @@ pub const INSIDE_TOLERANCE: f64 = 1e-10;
 /// Barycentric weights of `p` in the tetrahedron `v`, or `None` when the tetrahedron is flat
 /// (volume below `1e-14` of its edge length cubed) or `p` lies outside it.
 pub fn barycentric(v: [DVec3; 4], p: DVec3) -> Option<[f64; 4]> {
-    barycentric_and_volume(v, p).map(|(w, _)| w)
+    locate(v, p).map(|l| l.weights())
 }
 
 /// [`barycentric`] and the tetrahedron's [`volume`], from one determinant.
 pub fn barycentric_and_volume(v: [DVec3; 4], p: DVec3) -> Option<([f64; 4], f64)> {
+    locate(v, p).map(|l| (l.weights(), l.volume()))
+}
+
+/// Where `p` lies in a tetrahedron that contains it: its barycentric weights times the
+/// determinant `det = 6 x signed volume`, so that finding the containing tetrahedra needs no
+/// division and only the one chosen pays for its weights.
+#[derive(Clone, Copy, Debug)]
+pub struct Location {
+    det: f64,
+    scaled: [f64; 4],
+}
+
+/// `p` in the tetrahedron `v`, or `None` when the tetrahedron is flat or `p` lies outside it
+/// (see [`barycentric`]).
+#[inline]
+pub fn locate(v: [DVec3; 4], p: DVec3) -> Option<Location> {
     let (a, b, c) = (v[1] - v[0], v[2] - v[0], v[3] - v[0]);
     // The rows of the inverse of the matrix [a b c] are these cross products over det.
     let (bc, ca, ab) = (b.cross(c), c.cross(a), a.cross(b));
     let det = a.dot(bc);
-    let scale2 = a.length_squared().max(b.length_squared()).max(c.length_squared());
-    // |det| > 1e-14 scale^3, squared; also refuses a NaN determinant.
-    if (det * det).partial_cmp(&(1e-28 * scale2 * scale2 * scale2)) != Some(std::cmp::Ordering::Greater) {
-        return None;
-    }
     let d = p - v[0];
-    let inv = 1.0 / det;
-    let (x, y, z) = (bc.dot(d) * inv, ca.dot(d) * inv, ab.dot(d) * inv);
-    let w = [1.0 - x - y - z, x, y, z];
-    if w.iter().any(|&x| x < -INSIDE_TOLERANCE) {
+    let (x, y, z) = (bc.dot(d), ca.dot(d), ab.dot(d));
+    let scaled = [det - x - y - z, x, y, z];
+    // Inside: every weight (scaled / det) at least -tolerance. A NaN fails every comparison.
+    let floor = -INSIDE_TOLERANCE * det.abs();
+    let sign = if det < 0.0 { -1.0 } else { 1.0 };
+    if !scaled.iter().all(|&s| s * sign >= floor) {
         return None;
     }
-    let clamped = w.map(|x| x.max(0.0));
-    let sum: f64 = clamped.iter().sum();
-    Some((clamped.map(|x| x / sum), det.abs() / 6.0))
+    let scale2 = a.length_squared().max(b.length_squared()).max(c.length_squared());
+    // |det| > 1e-14 scale^3, squared.
+    if det * det <= 1e-28 * scale2 * scale2 * scale2 {
+        return None;
+    }
+    Some(Location { det, scaled })
+}
+
+impl Location {
+    /// The tetrahedron's volume.
+    pub fn volume(&self) -> f64 {
+        self.det.abs() / 6.0
+    }
+
+    /// The barycentric weights: at least 0 (those within the tolerance below it set to 0) and
+    /// summing to 1.
+    pub fn weights(&self) -> [f64; 4] {
+        let inv = 1.0 / self.det;
+        let (x, y, z) = (self.scaled[1] * inv, self.scaled[2] * inv, self.scaled[3] * inv);
+        let clamped = [1.0 - x - y - z, x, y, z].map(|w| w.max(0.0));
+        let sum: f64 = clamped.iter().sum();
+        clamped.map(|w| w / sum)
+    }
 }
 
 /// The volume of the tetrahedron `v`.

@@ -1,0 +1,87 @@
+//! The base spectra as the construction blends them: single-precision samples, half the bytes
+//! of `f64`.
+//!
+//! A query blends up to four base spectra that are rarely in cache; with `f64` samples reading
+//! them took a sixth of a construction (about 210 of 1,300 ns). Single precision keeps 24 significant bits
+//! (relative 6e-8), far finer than the measurements' 4 decimals. The upsampler rounds its base
+//! set to these values once ([`crate::base::BaseSet::round_to_single_precision`]), so its base
+//! colours, the spectra it reports and the blends agree exactly and the colour round trip stays
+//! exact to rounding.
+
+use super::Vertex;
+use crate::base::BaseSet;
+use crate::spectrum::SAMPLES;
+
+/// The spectra of a base set at single precision, for blending.
+#[derive(Clone, Debug)]
+pub(super) struct PackedSpectra {
+    spectra: Vec<[f32; SAMPLES]>,
+}
+
+impl PackedSpectra {
+    /// The spectra of `base`, which must already be rounded to single precision (so that the
+    /// packing loses nothing).
+    pub(super) fn new(base: &BaseSet) -> Self {
+        PackedSpectra { spectra: base.spectra().iter().map(|s| s.values().map(|v| v as f32)).collect() }
+    }
+
+    /// `out = sum_j w_j R_j` over `blend`, in double precision, clamped to [0, 1] (the weights
+    /// sum to 1 only to rounding; the clamp absorbs the last ulp).
+    #[inline]
+    pub(super) fn blend_into(&self, blend: &[Vertex], out: &mut [f64; SAMPLES]) {
+        // The spectra are rarely in cache: ask for all their lines at once, so that the misses
+        // overlap instead of coming one spectrum after the other.
+        for v in blend {
+            prefetch(&self.spectra[v.index]);
+        }
+        out.fill(0.0);
+        for v in blend {
+            for (o, &s) in out.iter_mut().zip(&self.spectra[v.index]) {
+                *o += v.weight * f64::from(s);
+            }
+        }
+        for o in out.iter_mut() {
+            *o = o.clamp(0.0, 1.0);
+        }
+    }
+}
+
+/// Hints the CPU to load `values` into cache.
+#[inline(always)]
+fn prefetch(values: &[f32]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in values.chunks(16) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: SSE is part of the x86-64 baseline, and a prefetch never faults.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = values;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spectrum::Spectrum;
+
+    fn blend(packed: &PackedSpectra, blend: &[Vertex]) -> Spectrum {
+        let mut out = Spectrum::constant(0.5);
+        packed.blend_into(blend, out.values_mut());
+        out
+    }
+
+    #[test]
+    fn packing_a_rounded_base_loses_nothing() {
+        let mut base = BaseSet::munsell();
+        base.round_to_single_precision();
+        let packed = PackedSpectra::new(&base);
+        for i in [0, 1, 500, base.len() - 1] {
+            let one = Vertex { index: i, weight: 1.0, corner: None };
+            assert_eq!(blend(&packed, &[one]), *base.spectrum(i));
+        }
+        let half = |index| Vertex { index, weight: 0.5, corner: None };
+        let mixed = blend(&packed, &[half(3), half(7)]);
+        let expected = Spectrum::blend([(0.5, base.spectrum(3)), (0.5, base.spectrum(7))]);
+        assert_eq!(mixed, expected);
+    }
+}
