@@ -41,10 +41,11 @@ enum What {
         #[arg(long)]
         json: bool,
     },
-    /// Direct construction per query, spatial index against a brute-force octant scan.
+    /// Direct construction per query, spatial index against a brute-force octant scan, on one
+    /// thread: best of five interleaved rounds.
     Construct {
-        /// Number of random in-hull colours.
-        #[arg(long, default_value_t = 20_000)]
+        /// Number of random in-hull colours (the criterion bench's 4096 by default).
+        #[arg(long, default_value_t = 4096)]
         queries: usize,
         /// Print JSON.
         #[arg(long)]
@@ -62,39 +63,23 @@ pub fn run(args: Args) -> Result<()> {
 
 fn construct(n: usize, as_json: bool) -> Result<()> {
     let up = Upsampler::default_d65();
-    let colours = tetraspec::construct::random_in_hull_colours(&up, n, 42);
+    // The same colours as the criterion bench (`cargo bench -p tetraspec --bench construct`).
+    let colours = tetraspec::construct::random_in_hull_colours(&up, n, 7);
     // The index builds its candidate cells after its first few thousand queries; build them
     // first so that the figures are those of a long batch, and report what that costs.
     let start = Instant::now();
     up.prepare();
     let prepare_ms = start.elapsed().as_secs_f64() * 1e3;
-    // One thread: the figure is per core.
-    let time = |f: &dyn Fn(tetraspec::color::Xyz), items: &[tetraspec::color::Xyz]| {
-        let start = Instant::now();
-        for &c in items {
-            f(c);
-        }
-        start.elapsed().as_secs_f64() * 1e9 / items.len() as f64
+    let search = |c| {
+        black_box(up.octant_neighbours(c));
     };
-    let search = time(
-        &|c| {
-            black_box(up.octant_neighbours(c));
-        },
-        &colours,
-    );
-    let fast = time(
-        &|c| {
-            black_box(up.upsample_xyz(c).ok());
-        },
-        &colours,
-    );
-    let scan_items = &colours[..(n / 10).max(100)];
-    let slow = time(
-        &|c| {
-            black_box(up.upsample_xyz_by_scan(c).ok());
-        },
-        scan_items,
-    );
+    let indexed = |c| {
+        black_box(up.upsample_xyz(c).ok());
+    };
+    let scan = |c| {
+        black_box(up.upsample_xyz_by_scan(c).ok());
+    };
+    let [search, fast, slow] = interleaved_best(&colours, [&search, &indexed, &scan]);
     if as_json {
         let v = json!({
             "construct_ns_per_query": fast,
@@ -119,6 +104,32 @@ fn construct(n: usize, as_json: bool) -> Result<()> {
         outln!("speed-up                     {:>10.1}x", slow / fast);
     }
     Ok(())
+}
+
+/// Nanoseconds per item of each of `methods` over `items`, on one thread (the figure is per
+/// core): after a warm-up pass, five rounds in which the methods take turns, each running
+/// whole passes over `items` for at least 50 ms; the best round of each. Taking turns exposes
+/// every method to the same drifts in the machine's speed, so their ratio holds.
+fn interleaved_best<T: Copy, const N: usize>(items: &[T], methods: [&dyn Fn(T); N]) -> [f64; N] {
+    let pass = |f: &dyn Fn(T)| {
+        for &item in items {
+            f(item);
+        }
+    };
+    methods.iter().for_each(|f| pass(*f));
+    let mut best = [f64::INFINITY; N];
+    for _ in 0..5 {
+        for (f, best) in methods.iter().zip(&mut best) {
+            let (start, mut passes) = (Instant::now(), 0);
+            while passes == 0 || start.elapsed().as_millis() < 50 {
+                pass(*f);
+                passes += 1;
+            }
+            let ns = start.elapsed().as_secs_f64() * 1e9 / (passes * items.len()) as f64;
+            *best = best.min(ns);
+        }
+    }
+    best
 }
 
 /// Nanoseconds per call of `f` over `items`, best of three passes (the first warms caches).
