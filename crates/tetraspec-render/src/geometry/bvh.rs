@@ -332,19 +332,8 @@ fn best_split(items: &mut [Item], bounds: Aabb) -> Option<usize> {
     if cost >= leaf_cost && items.len() <= MAX_LEAF_SAH {
         return None;
     }
-    let mid = partition(items, |it| it.centre[axis] < at);
+    let mid = itertools::partition(items.iter_mut(), |it| it.centre[axis] < at);
     (mid > 0 && mid < items.len()).then_some(mid)
-}
-
-fn partition(items: &mut [Item], left: impl Fn(&Item) -> bool) -> usize {
-    let mut i = 0;
-    for j in 0..items.len() {
-        if left(&items[j]) {
-            items.swap(i, j);
-            i += 1;
-        }
-    }
-    i
 }
 
 #[cfg(test)]

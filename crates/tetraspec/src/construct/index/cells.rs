@@ -132,7 +132,7 @@ impl CandidateCells {
         let Some((axis, split)) = split else {
             return self.leaf(points, node, &bound, &kept);
         };
-        let below_count = partition_in_place(inside, |&i| points[i as usize][axis] < split);
+        let below_count = itertools::partition(inside.iter_mut(), |&i| points[i as usize][axis] < split);
         let first = self.nodes.len();
         self.nodes[node] =
             CellNode { split, first: first as u32, axis: axis as u8, tree: 0, witnessed: 0, blocks: 0 };
@@ -406,18 +406,6 @@ fn corner(o: usize, plus: DVec3, minus: DVec3) -> DVec3 {
 fn median_split(points: &[DVec3], cell: Aabb, inside: &mut [u32]) -> Option<(usize, f64)> {
     let (axis, split) = select_median(points, inside, cell.max - cell.min);
     (split > cell.min[axis] && split < cell.max[axis]).then_some((axis, split))
-}
-
-/// Moves the items satisfying `below` to the front; returns how many there are.
-fn partition_in_place<T>(items: &mut [T], below: impl Fn(&T) -> bool) -> usize {
-    let mut n = 0;
-    for i in 0..items.len() {
-        if below(&items[i]) {
-            items.swap(n, i);
-            n += 1;
-        }
-    }
-    n
 }
 
 #[cfg(test)]
