@@ -382,28 +382,29 @@ impl Upsampler {
         octants: &[Option<Found>; 8],
         tets: &[[Corner; 4]],
     ) -> Option<Blend> {
-        // (volume, corner points, location, corners) of the smallest so far.
-        type Candidate<'a> = (f64, [Found; 4], tetra::Location, &'a [Corner; 4]);
-        let mut best: Option<Candidate> = None;
+        // (volume, location, corners) of the smallest so far.
+        let mut best: Option<(f64, tetra::Location, &[Corner; 4])> = None;
         for tet in tets {
-            let [Some(a), Some(b), Some(c), Some(d)] = tet.map(|k| octants[k.octant()]) else {
+            let [Some(a), Some(b), Some(c), Some(d)] = tet.map(|k| octants[k.octant()].map(|f| f.xyz)) else {
                 continue;
             };
-            let found = [a, b, c, d];
-            let Some(at) = tetra::locate(found.map(|f| f.xyz), p) else {
+            let Some(at) = tetra::locate([a, b, c, d], p) else {
                 continue;
             };
             let vol = at.volume();
             if best.is_none_or(|b| vol < b.0) {
-                best = Some((vol, found, at, tet));
+                best = Some((vol, at, tet));
             }
         }
-        let (_, found, at, tet) = best?;
+        let (_, at, tet) = best?;
         let w = at.weights();
         Some(
-            (0..4)
-                .filter(|&k| w[k] > 0.0)
-                .map(|k| Vertex { index: found[k].index, weight: w[k], corner: Some(tet[k]) })
+            tet.iter()
+                .zip(w)
+                .filter(|&(_, w)| w > 0.0)
+                .filter_map(|(&k, weight)| {
+                    octants[k.octant()].map(|f| Vertex { index: f.index, weight, corner: Some(k) })
+                })
                 .collect(),
         )
     }
