@@ -52,12 +52,18 @@ pub(super) struct CandidateCells {
     nodes: Vec<CellNode>,
     /// The lists' points (positions in the index's order), in blocks of [`BLOCK`]: every list
     /// is padded to whole blocks by repeating its last point (scanning a point twice changes
-    /// nothing). Built as `u32`, stored as [`Entries`].
-    entries: Vec<u32>,
-    /// `entries` as the scan reads them.
-    packed: Entries,
+    /// nothing).
+    entries: Entries,
     /// Per block of `entries`, the squared distance of its first point to the cell, rounded
     /// down: all the scan needs to know when to stop, in an eighth of the memory.
+    block_gaps: Vec<f32>,
+}
+
+/// [`CandidateCells`] while they are built, lists in 32 bits: subtrees built apart are
+/// grafted into their parent's.
+struct Builder {
+    nodes: Vec<CellNode>,
+    entries: Vec<u32>,
     block_gaps: Vec<f32>,
 }
 
@@ -101,18 +107,18 @@ pub(super) struct Scan {
 impl CandidateCells {
     /// The cells over `points` (in the index's order), whose bounding box is `bounds`.
     pub(super) fn build(points: &[DVec3], bounds: Aabb) -> Self {
-        let mut cells = CandidateCells {
-            bounds,
-            nodes: vec![BLANK],
-            entries: Vec::new(),
-            packed: Entries::Long(Vec::new()),
-            block_gaps: Vec::new(),
-        };
+        let mut built = Builder::new();
         let mut inside: Vec<u32> = (0..points.len() as u32).collect();
         let all = inside.clone();
-        cells.build_node(points, 0, bounds, &mut inside, &all, 0);
-        cells.packed = Entries::new(std::mem::take(&mut cells.entries), points.len());
-        cells
+        built.build_node(points, 0, bounds, &mut inside, &all, 0);
+        let Builder { nodes, entries, block_gaps } = built;
+        CandidateCells { bounds, nodes, entries: Entries::new(entries, points.len()), block_gaps }
+    }
+}
+
+impl Builder {
+    fn new() -> Self {
+        Builder { nodes: vec![BLANK], entries: Vec::new(), block_gaps: Vec::new() }
     }
 
     fn build_node(
@@ -144,13 +150,7 @@ impl CandidateCells {
         if depth < PARALLEL_DEPTH {
             // The halves are independent: build them on two threads, then graft them here.
             let subtree = |cell: Aabb, inside: &mut [u32]| {
-                let mut part = CandidateCells {
-                    bounds: cell,
-                    nodes: vec![BLANK],
-                    entries: Vec::new(),
-                    packed: Entries::Long(Vec::new()),
-                    block_gaps: Vec::new(),
-                };
+                let mut part = Builder::new();
                 part.build_node(points, 0, cell, inside, &kept, depth + 1);
                 part
             };
@@ -164,7 +164,7 @@ impl CandidateCells {
     }
 
     /// Moves the cells of `part` (rooted at its node 0) into this tree, its root at `slot`.
-    fn graft(&mut self, slot: usize, part: CandidateCells) {
+    fn graft(&mut self, slot: usize, part: Builder) {
         // Part node k >= 1 lands at node_base + k.
         let node_base = self.nodes.len() as u32 - 1;
         let block_base = (self.entries.len() / BLOCK) as u32;
@@ -232,7 +232,9 @@ impl CandidateCells {
         let (axis, blocks) = (if complete { LEAF } else { CUT_LEAF }, list.len().div_ceil(BLOCK) as u8);
         self.nodes[node] = CellNode { split: 0.0, first, axis, tree, witnessed, blocks };
     }
+}
 
+impl CandidateCells {
     /// The nearest point in each octant of `p` among the list of its cell, or `None` when `p`
     /// is outside the cells.
     #[inline]
@@ -248,7 +250,7 @@ impl CandidateCells {
         let blocks = node.first as usize..node.first as usize + node.blocks as usize;
         let (start, end) = (blocks.start * BLOCK, blocks.end * BLOCK);
         let gaps = &self.block_gaps[blocks];
-        let (best, point, proven) = match &self.packed {
+        let (best, point, proven) = match &self.entries {
             Entries::Short(e) => scan_list(points, p, &e[start..end], gaps, node.witnessed),
             Entries::Long(e) => scan_list(points, p, &e[start..end], gaps, node.witnessed),
         };
@@ -421,9 +423,9 @@ mod tests {
         let min = points.iter().fold(DVec3::INFINITY, |m, p| m.min(*p));
         let max = points.iter().fold(DVec3::NEG_INFINITY, |m, p| m.max(*p));
         let short = CandidateCells::build(&points, Aabb { min, max });
-        let Entries::Short(e) = &short.packed else { panic!("3000 points take 16-bit entries") };
+        let Entries::Short(e) = &short.entries else { panic!("3000 points take 16-bit entries") };
         let long = CandidateCells {
-            packed: Entries::Long(e.iter().map(|&j| u32::from(j)).collect()),
+            entries: Entries::Long(e.iter().map(|&j| u32::from(j)).collect()),
             ..short.clone()
         };
         for _ in 0..2000 {
