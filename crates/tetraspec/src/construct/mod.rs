@@ -78,7 +78,6 @@ use crate::cie::Colorimeter;
 use crate::color::{RgbSpace, Xyz};
 use crate::error::{Error, Result};
 use crate::random::SplitMix64;
-use crate::spectrum::Spectrum;
 use index::OctantIndex;
 use packed::PackedSpectra;
 use space::SpaceMap;
@@ -304,15 +303,12 @@ impl Upsampler {
         Ok(self.finish(xyz, step, blend))
     }
 
-    fn finish(&self, input: Xyz, step: Step, mut blend: Blend) -> Construction {
-        // Solvers leave the weights' sum a few ulps off 1; a blend must sum to 1 exactly (to
-        // rounding) for the spectrum to stay in [0, 1]. The clamp absorbs the last ulp.
-        let sum: f64 = blend.as_slice().iter().map(|v| v.weight).sum();
-        blend.as_mut_slice().iter_mut().for_each(|v| v.weight /= sum);
+    /// The result for a blend whose weights sum to 1 (to rounding; the clamp of the blend
+    /// absorbs the last ulp).
+    fn finish(&self, input: Xyz, step: Step, blend: Blend) -> Construction {
         // Built in place: the result is large (the spectrum alone is 648 bytes), and moving it
         // costs a fair share of a query.
-        let white = self.colorimeter.white();
-        let mut out = Construction::new(Spectrum::constant(0.0), step, input, white, white, blend);
+        let mut out = Construction::unfilled(step, input, self.colorimeter.white(), blend);
         self.packed.blend_into(blend.as_slice(), out.spectrum.values_mut());
         out.output_xyz = self.colorimeter.xyz(&out.spectrum);
         out
@@ -417,7 +413,8 @@ impl Upsampler {
             sol.terms
                 .iter()
                 .map(|&(j, w)| Vertex { index: candidates[j], weight: w, corner: None })
-                .collect(),
+                .collect::<Blend>()
+                .normalised(),
         )
     }
 
@@ -486,7 +483,8 @@ impl Upsampler {
                 .iter()
                 .filter(|t| t.0 != t_col)
                 .map(|&(j, w)| Vertex { index: ids[j], weight: w, corner: None })
-                .collect(),
+                .collect::<Blend>()
+                .normalised(),
             // The anchor is inside the hull by construction; should rounding ever say otherwise,
             // answer with the nearest base spectrum rather than fail.
             Err(_) => {

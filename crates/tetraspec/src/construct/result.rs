@@ -111,9 +111,12 @@ impl Blend {
         &self.vertices[..self.count]
     }
 
-    /// The vertices, to adjust their weights.
-    pub(crate) fn as_mut_slice(&mut self) -> &mut [Vertex] {
-        &mut self.vertices[..self.count]
+    /// The same blend with its weights divided by their sum: solvers leave it a few ulps off
+    /// 1, and a blend must sum to 1 (to rounding) for its spectrum to stay in [0, 1].
+    pub(crate) fn normalised(mut self) -> Self {
+        let sum: f64 = self.as_slice().iter().map(|v| v.weight).sum();
+        self.vertices[..self.count].iter_mut().for_each(|v| v.weight /= sum);
+        self
     }
 }
 
@@ -149,15 +152,18 @@ pub struct Construction {
 }
 
 impl Construction {
-    pub(crate) fn new(
-        spectrum: Spectrum,
-        step: Step,
-        input_xyz: Xyz,
-        output_xyz: Xyz,
-        white: Xyz,
-        blend: Blend,
-    ) -> Self {
-        Construction { spectrum, status: step.status(), step, input_xyz, output_xyz, white, blend }
+    /// A result whose `spectrum` (all zero) and `output_xyz` the caller then computes in
+    /// place: the result is large, and building it where it is returned spares moving it.
+    pub(crate) fn unfilled(step: Step, input_xyz: Xyz, white: Xyz, blend: Blend) -> Self {
+        Construction {
+            spectrum: Spectrum::constant(0.0),
+            status: step.status(),
+            step,
+            input_xyz,
+            output_xyz: Xyz::default(),
+            white,
+            blend,
+        }
     }
 
     /// CIEDE2000 between the colour asked for and the colour of the spectrum (CIELAB relative to

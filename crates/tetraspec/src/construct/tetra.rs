@@ -86,11 +86,6 @@ pub fn barycentric(v: [DVec3; 4], p: DVec3) -> Option<[f64; 4]> {
     locate(v, p).map(|l| l.weights())
 }
 
-/// [`barycentric`] and the tetrahedron's [`volume`], from one determinant.
-pub fn barycentric_and_volume(v: [DVec3; 4], p: DVec3) -> Option<([f64; 4], f64)> {
-    locate(v, p).map(|l| (l.weights(), l.volume()))
-}
-
 /// Where `p` lies in a tetrahedron that contains it: its barycentric weights times the
 /// determinant `det = 6 x signed volume`, so that finding the containing tetrahedra needs no
 /// division and only the one chosen pays for its weights.
