@@ -3,35 +3,29 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Result;
-use clap::{Args as ClapArgs, ValueEnum};
+use anyhow::{Result, bail};
+use clap::Args as ClapArgs;
 use indicatif::{ProgressBar, ProgressStyle};
 use tetraspec::color::RgbSpace;
-use tetraspec::grid::{DEFAULT_RESOLUTION, Grid};
-use tetraspec::methods::sigmoid::SigmoidTable;
+use tetraspec::methods::{MethodKind, Recipe};
+use tetraspec::tables::{SigmoidTable, Table, grid};
 
 use crate::common::{BaseArgs, ViewingArgs};
+use crate::method::{given, method_parser, shared_upsampler};
 use crate::output::{check_writable, outln, write_atomically};
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum BakeMethod {
-    /// A grid of tetrahedral constructions.
-    Tetra,
-    /// The Jakob-Hanika 2019 sigmoid table (three blocks by largest component).
-    Sigmoid,
-}
 
 #[derive(ClapArgs)]
 pub struct Args {
     /// RGB working space whose unit cube the table covers.
     #[arg(long, default_value = "srgb", value_name = "SPACE")]
     space: String,
-    /// Nodes per axis [default: 16 for tetra, 64 for sigmoid].
+    /// Nodes per axis [default: 16 for a grid, 64 for sigmoid].
     #[arg(long, value_name = "N")]
     resolution: Option<usize>,
-    /// What the table holds.
-    #[arg(long, value_enum, default_value_t = BakeMethod::Tetra)]
-    method: BakeMethod,
+    /// What the table holds: a grid of a direct method's constructions (tetra; grid is the
+    /// same), or the Jakob-Hanika 2019 sigmoid table (sigmoid).
+    #[arg(long, value_parser = method_parser(), default_value = "tetra", value_name = "METHOD")]
+    method: MethodKind,
     /// The table file to write.
     #[arg(long, short, value_name = "FILE")]
     output: PathBuf,
@@ -47,10 +41,21 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let space: RgbSpace = args.space.parse()?;
     check_writable(&args.output, args.force)?;
+    let colorimeter = args.viewing.colorimeter()?;
+    let recipe = match args.method {
+        MethodKind::Sigmoid => Recipe {
+            space,
+            sigmoid_resolution: args.resolution.unwrap_or(SigmoidTable::DEFAULT_RESOLUTION),
+            ..Recipe::new(MethodKind::Sigmoid)
+        },
+        MethodKind::Grid => Recipe { space, ..grid_recipe(args.resolution) },
+        nodes if !nodes.is_table() => Recipe { space, grid_nodes: nodes, ..grid_recipe(args.resolution) },
+        other => bail!("--method {other}: no table of it can be baked"),
+    };
     let start = Instant::now();
     let bar = ProgressBar::new(0);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} baking {pos}/{len} nodes [{bar:40}] {eta}")
+        ProgressStyle::with_template("{spinner} baking {pos}/{len} [{bar:40}] {eta}")
             .expect("valid template")
             .progress_chars("=> "),
     );
@@ -58,26 +63,20 @@ pub fn run(args: Args) -> Result<()> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let (bytes, summary) = match args.method {
-        BakeMethod::Tetra => {
-            let up = args.base.upsampler(&args.viewing)?;
-            let res = args.resolution.unwrap_or(DEFAULT_RESOLUTION);
-            let grid = Grid::bake(&up, space, res, &progress)?;
-            let mut bytes = Vec::new();
-            grid.write(&mut bytes)?;
-            let summary = format!("grid {res}^3 over {space}, {} mapped nodes", grid.mapped_nodes().len());
-            (bytes, summary)
-        }
-        BakeMethod::Sigmoid => {
-            let colorimeter = args.viewing.colorimeter()?;
-            let res = args.resolution.unwrap_or(SigmoidTable::DEFAULT_RESOLUTION);
-            let table = SigmoidTable::bake(&colorimeter, space, res, &progress)?;
-            let mut bytes = Vec::new();
-            table.write(&colorimeter, &mut bytes)?;
-            (bytes, format!("sigmoid table 3 x {res}^3 over {space}"))
-        }
-    };
+    let up = shared_upsampler(&[recipe.kind], &colorimeter, &args.base)?;
+    let table = recipe.table(&colorimeter, given(&up), &progress)?;
     bar.finish_and_clear();
+    let summary = match &table {
+        Table::Grid(g) => format!(
+            "grid {}^3 of {} constructions over {space}, {} mapped nodes",
+            g.resolution(),
+            g.nodes(),
+            g.mapped_nodes().len()
+        ),
+        Table::Sigmoid(t) => format!("sigmoid table 3 x {}^3 over {space}", t.resolution()),
+    };
+    let mut bytes = Vec::new();
+    table.write(&mut bytes)?;
     write_atomically(&args.output, args.force, |w| w.write_all(&bytes))?;
     outln!(
         "{}: {summary}, {} bytes, baked in {:.2} s",
@@ -86,4 +85,12 @@ pub fn run(args: Args) -> Result<()> {
         start.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// A grid of `resolution` (default 16) nodes per axis of the default construction.
+fn grid_recipe(resolution: Option<usize>) -> Recipe {
+    Recipe {
+        grid_resolution: resolution.unwrap_or(grid::DEFAULT_RESOLUTION),
+        ..Recipe::new(MethodKind::Grid)
+    }
 }

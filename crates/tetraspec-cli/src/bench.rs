@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::Result;
 use clap::{Args as ClapArgs, Subcommand};
 use serde_json::json;
-use tetraspec::construct::Upsampler;
+use tetraspec::construct::{Search, Upsampler};
 
 #[derive(ClapArgs)]
 pub struct Args {
@@ -65,19 +65,19 @@ fn construct(n: usize, as_json: bool) -> Result<()> {
     let up = Upsampler::default_d65();
     // The same colours as the criterion bench (`cargo bench -p tetraspec --bench construct`).
     let colours = tetraspec::construct::random_in_hull_colours(&up, n, 7);
-    // The index builds its candidate cells after its first few thousand queries; build them
-    // first so that the figures are those of a long batch, and report what that costs.
+    // Build the index's candidate cells first, so that the figures are those of a long batch,
+    // and report what that costs.
     let start = Instant::now();
     up.prepare();
     let prepare_ms = start.elapsed().as_secs_f64() * 1e3;
     let search = |c| {
-        black_box(up.octant_neighbours(c));
+        black_box(up.octant_neighbours(c, Search::Index));
     };
     let indexed = |c| {
         black_box(up.upsample_xyz(c).ok());
     };
     let scan = |c| {
-        black_box(up.upsample_xyz_by_scan(c).ok());
+        black_box(up.upsample_xyz_with(c, Search::Scan).ok());
     };
     let [search, fast, slow] = interleaved_best(&colours, [&search, &indexed, &scan]);
     if as_json {
@@ -149,10 +149,10 @@ fn per_item<T>(items: &[T], f: &dyn Fn(&T) -> f32) -> f64 {
 
 fn lookup(n: usize, as_json: bool) -> Result<()> {
     use tetraspec::color::RgbSpace;
-    use tetraspec::grid::{DEFAULT_RESOLUTION, Grid};
     use tetraspec::methods::RgbToSpectrum;
-    use tetraspec::methods::sigmoid::SigmoidTable;
     use tetraspec::spectrum::SAMPLES;
+    use tetraspec::tables::grid::DEFAULT_RESOLUTION;
+    use tetraspec::tables::{Grid, SigmoidTable};
 
     let up = Upsampler::default_d65();
     let start = Instant::now();
@@ -165,7 +165,7 @@ fn lookup(n: usize, as_json: bool) -> Result<()> {
     let mut grid_bytes = Vec::new();
     grid.write(&mut grid_bytes)?;
     let mut sigmoid_bytes = Vec::new();
-    sigmoid.write(up.colorimeter(), &mut sigmoid_bytes)?;
+    sigmoid.write(&mut sigmoid_bytes)?;
 
     // The same inputs for both tables: random RGB and random hero wavelengths.
     let mut rng = tetraspec::random::SplitMix64::new(7);

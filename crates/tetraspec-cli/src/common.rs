@@ -144,12 +144,34 @@ impl BaseArgs {
         Ok(())
     }
 
-    /// The upsampler: measured spectra, their Bouguer generation, the surface spectra.
-    pub fn upsampler(&self, viewing: &ViewingArgs) -> Result<Upsampler> {
-        let colorimeter = viewing.colorimeter()?;
+    /// The upsampler for colours under `colorimeter`: measured spectra, their Bouguer
+    /// generation, the surface spectra.
+    pub fn upsampler(&self, colorimeter: &Colorimeter) -> Result<Upsampler> {
         let mut base = self.measured()?.with_bouguer(&self.bouguer()?);
         self.add_surface(&mut base, colorimeter.observer())?;
-        Ok(Upsampler::new(base, colorimeter, self.options()?)?)
+        Ok(Upsampler::new(base, colorimeter.clone(), self.options()?)?)
+    }
+
+    /// Whether every base option is left at its default.
+    pub fn is_default(&self) -> bool {
+        let BaseArgs {
+            base,
+            no_default_base,
+            bouguer,
+            bouguer_lengths,
+            construction_space,
+            surface_spectra,
+            surface_steepness,
+            no_fallback,
+        } = self;
+        base.is_empty()
+            && !no_default_base
+            && bouguer.is_none()
+            && bouguer_lengths.is_none()
+            && construction_space.is_none()
+            && surface_spectra.is_none()
+            && surface_steepness.is_none()
+            && !no_fallback
     }
 
     /// A short description for reports.

@@ -11,9 +11,12 @@
 //! - OpenEXR: the `R`, `G`, `B` (and `A` if present) channels of the first layer that has them,
 //!   taken as linear.
 //!
-//! The decoded RGB is taken as linear RGB of the method's working space (`method.space()`),
-//! sRGB for the common case. The input image is held in memory (16 bytes a pixel); the spectral
-//! output is produced and written strip by strip, in bounded memory.
+//! The decoded RGB is taken as linear RGB of `--space`, sRGB for the common case, and looked
+//! up through the method's fast path ([`tetraspec::methods::Method::lookup`]). The header
+//! says how the spectra were made: `tetraspecMethod`, `tetraspecIlluminant`,
+//! `tetraspecObserver`, `tetraspecRgbSpace` and, for methods built from a base set,
+//! `tetraspecBaseFingerprint`. The input image is held in memory (16 bytes a pixel); the
+//! spectral output is produced and written strip by strip, in bounded memory.
 
 use std::io::{IsTerminal, Read};
 use std::path::{Path, PathBuf};
@@ -23,7 +26,7 @@ use exr::prelude::{ReadChannels, ReadLayers, ReadSpecificChannel};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use tetraspec::color::srgb_decode;
-use tetraspec::methods::RgbToSpectrum;
+use tetraspec::methods::{Method, RgbToSpectrum};
 use tetraspec::spectrum::{SAMPLES, wavelength};
 
 use crate::output::check_writable;
@@ -64,31 +67,52 @@ pub struct Args {
 }
 
 /// `tetraspec convert`: checks the cheap arguments, builds the method, converts.
-pub fn command(args: &Args) -> Result<()> {
+pub fn run(args: Args) -> Result<()> {
     parse_wavelengths(&args.wavelengths)?;
     check_writable(&args.output, args.force)?;
     let space: tetraspec::color::RgbSpace = args.space.parse()?;
-    let engine = args.method.engine(&args.base, &args.viewing, space)?;
-    match &engine {
-        crate::method::Engine::Table { table, .. } => run(args, table.lookup()),
-        crate::method::Engine::Tetra(up) => {
-            run(args, &tetraspec::methods::DirectRgb { upsampler: up, space })
-        }
-    }
+    let colorimeter = args.viewing.colorimeter()?;
+    let method = args.method.build(&colorimeter, &args.base, space)?;
+    let attributes = provenance_attributes(method.as_ref(), space);
+    convert(&args, method, &attributes)
 }
 
-/// Converts `args.input` to a spectral EXR at `args.output` with `method`.
-pub fn run(args: &Args, method: &dyn RgbToSpectrum) -> Result<()> {
+/// The header attributes that say how the spectra of `method` were made.
+pub fn provenance_attributes(
+    method: &dyn Method,
+    space: tetraspec::color::RgbSpace,
+) -> Vec<(String, String)> {
+    let c = method.colorimeter();
+    let mut attributes = vec![
+        ("tetraspecMethod".to_string(), method.kind().name().to_string()),
+        ("tetraspecIlluminant".to_string(), c.illuminant().name().to_string()),
+        ("tetraspecObserver".to_string(), c.observer().name().to_string()),
+        ("tetraspecRgbSpace".to_string(), space.name().to_string()),
+    ];
+    if let Some(f) = method.base_fingerprint().filter(|f| !f.is_empty()) {
+        attributes.push(("tetraspecBaseFingerprint".to_string(), f));
+    }
+    attributes
+}
+
+/// Converts `args.input` to a spectral EXR at `args.output` with `method`'s lookups in linear
+/// RGB of `--space`, writing `attributes` into the header.
+fn convert(args: &Args, method: std::sync::Arc<dyn Method>, attributes: &[(String, String)]) -> Result<()> {
     let wavelengths_nm = parse_wavelengths(&args.wavelengths)?;
     check_writable(&args.output, args.force)?;
+    let space: tetraspec::color::RgbSpace = args.space.parse()?;
     let input = read_input(&args.input)?;
+    method.prepare(input.pixels.len());
+    let lookup = method.lookup(space)?;
+    let method = lookup.as_ref();
     let layout = Layout {
         width: input.width,
         height: input.height,
         wavelengths_nm,
         alpha: input.alpha,
-        rgb_space: Some(method.space()),
+        rgb_space: Some(space),
         emissive: false,
+        attributes: attributes.to_vec(),
     };
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::new(input.height as u64)
@@ -282,19 +306,20 @@ fn read_exr(path: &Path) -> Result<InputImage> {
 mod tests {
     use super::*;
     use crate::output::WriteFailure;
+    use std::sync::Arc;
     use tetraspec::cie::Colorimeter;
     use tetraspec::color::{RgbSpace, Xyz, delta_e2000};
     use tetraspec::construct::Upsampler;
-    use tetraspec::methods::DirectRgb;
     use tetraspec::spectrum::Spectrum;
 
-    fn upsampler() -> &'static Upsampler {
-        static UP: std::sync::OnceLock<Upsampler> = std::sync::OnceLock::new();
-        UP.get_or_init(Upsampler::default_d65)
+    fn upsampler() -> Arc<Upsampler> {
+        static UP: std::sync::OnceLock<Arc<Upsampler>> = std::sync::OnceLock::new();
+        Arc::clone(UP.get_or_init(|| Arc::new(Upsampler::default_d65())))
     }
 
-    fn method() -> DirectRgb<'static> {
-        DirectRgb { upsampler: upsampler(), space: RgbSpace::Srgb }
+    /// Converts with the direct construction, as `tetraspec convert --method tetra` does.
+    fn run(args: &Args) -> Result<()> {
+        convert(args, upsampler(), &[])
     }
 
     fn args(input: &Path, output: &Path) -> Args {
@@ -361,7 +386,7 @@ mod tests {
         let input = dir.path().join("in.png");
         img.save(&input).unwrap();
         let output = dir.path().join("out.exr");
-        run(&args(&input, &output), &method()).unwrap();
+        run(&args(&input, &output)).unwrap();
 
         let back = spectral_exr::read(&output).unwrap();
         assert_eq!((back.width, back.height), (w as usize, h as usize));
@@ -390,7 +415,7 @@ mod tests {
         let input = dir.path().join("in16.png");
         img.save(&input).unwrap();
         let output = dir.path().join("out.exr");
-        run(&args(&input, &output), &method()).unwrap();
+        run(&args(&input, &output)).unwrap();
 
         let back = spectral_exr::read(&output).unwrap();
         assert_layout(&back, false);
@@ -414,7 +439,7 @@ mod tests {
         let input = dir.path().join("grey.png");
         img.save(&input).unwrap();
         let output = dir.path().join("grey.exr");
-        run(&args(&input, &output), &method()).unwrap();
+        run(&args(&input, &output)).unwrap();
 
         let back = spectral_exr::read(&output).unwrap();
         assert_layout(&back, true);
@@ -437,7 +462,7 @@ mod tests {
         img.save(&input).unwrap();
         let decoded = image::open(&input).unwrap().into_rgb8();
         let output = dir.path().join("out.exr");
-        run(&args(&input, &output), &method()).unwrap();
+        run(&args(&input, &output)).unwrap();
         let back = spectral_exr::read(&output).unwrap();
         assert_layout(&back, false);
         let linear: Vec<[f64; 3]> =
@@ -456,7 +481,7 @@ mod tests {
         let channels = SpecificChannels::rgba(|pos: Vec2<usize>| pixel(pos.x(), pos.y()));
         Image::from_channels((w, h), channels).write().to_file(&input).unwrap();
         let output = dir.path().join("out.exr");
-        run(&args(&input, &output), &method()).unwrap();
+        run(&args(&input, &output)).unwrap();
 
         let back = spectral_exr::read(&output).unwrap();
         assert_layout(&back, true);
@@ -482,13 +507,13 @@ mod tests {
         img.save(&input).unwrap();
         let output = dir.path().join("out.exr");
         let a = Args { wavelengths: "400:700:2.5".into(), ..args(&input, &output) };
-        run(&a, &method()).unwrap();
+        run(&a).unwrap();
         let back = spectral_exr::read(&output).unwrap();
         assert_eq!(back.wavelengths_nm.len(), 121);
         assert_eq!(back.band_names[1], "T.402,500000nm");
         assert_eq!(back.band_names[120], "T.700,000000nm");
         // Each value is the method's own at that wavelength.
-        let m = method();
+        let m = Arc::clone(&upsampler()).lookup(RgbSpace::Srgb).unwrap();
         let p = img.get_pixel(2, 1).0.map(|v| srgb_decode(f64::from(v) / 255.0) as f32);
         for (i, &l) in back.wavelengths_nm.iter().enumerate() {
             assert_eq!(back.pixel(2, 1)[i], m.value(p, l as f32));
@@ -526,7 +551,7 @@ mod tests {
         image::RgbImage::new(2, 2).save(&input).unwrap();
         let output = dir.path().join("out.exr");
         let a = Args { wavelengths: "780:380:5".into(), ..args(&input, &output) };
-        let e = run(&a, &method()).unwrap_err();
+        let e = run(&a).unwrap_err();
         assert!(e.downcast_ref::<WriteFailure>().is_none());
         assert!(!output.exists());
     }
@@ -536,17 +561,17 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let output = dir.path().join("out.exr");
         let missing = dir.path().join("nothere.png");
-        let e = format!("{:#}", run(&args(&missing, &output), &method()).unwrap_err());
+        let e = format!("{:#}", run(&args(&missing, &output)).unwrap_err());
         assert!(e.contains("nothere.png") && e.contains("cannot open"), "{e}");
 
         let text = dir.path().join("notes.png");
         std::fs::write(&text, "not an image").unwrap();
-        let e = format!("{:#}", run(&args(&text, &output), &method()).unwrap_err());
+        let e = format!("{:#}", run(&args(&text, &output)).unwrap_err());
         assert!(e.contains("notes.png") && e.contains("cannot decode as PNG"), "{e}");
 
         let unknown = dir.path().join("notes.txt");
         std::fs::write(&unknown, "not an image").unwrap();
-        let e = format!("{:#}", run(&args(&unknown, &output), &method()).unwrap_err());
+        let e = format!("{:#}", run(&args(&unknown, &output)).unwrap_err());
         assert!(e.contains("notes.txt") && e.contains("unsupported image format"), "{e}");
 
         let broken = dir.path().join("broken.png");
@@ -556,12 +581,12 @@ mod tests {
             .unwrap();
         bytes.truncate(bytes.len() / 2);
         std::fs::write(&broken, bytes).unwrap();
-        let e = format!("{:#}", run(&args(&broken, &output), &method()).unwrap_err());
+        let e = format!("{:#}", run(&args(&broken, &output)).unwrap_err());
         assert!(e.contains("broken.png") && e.contains("cannot decode"), "{e}");
 
         let fake_exr = dir.path().join("fake.exr");
         std::fs::write(&fake_exr, [0x76, 0x2f, 0x31, 0x01, 0, 0]).unwrap();
-        let e = format!("{:#}", run(&args(&fake_exr, &output), &method()).unwrap_err());
+        let e = format!("{:#}", run(&args(&fake_exr, &output)).unwrap_err());
         assert!(e.contains("fake.exr"), "{e}");
 
         let mut left: Vec<String> = std::fs::read_dir(dir.path())
@@ -579,11 +604,11 @@ mod tests {
         image::RgbImage::from_pixel(3, 3, image::Rgb([200, 100, 50])).save(&input).unwrap();
         let output = dir.path().join("out.exr");
         std::fs::write(&output, "precious").unwrap();
-        let e = format!("{:#}", run(&args(&input, &output), &method()).unwrap_err());
+        let e = format!("{:#}", run(&args(&input, &output)).unwrap_err());
         assert!(e.contains("exists") && e.contains("--force"), "{e}");
         assert_eq!(std::fs::read_to_string(&output).unwrap(), "precious");
 
-        run(&Args { force: true, ..args(&input, &output) }, &method()).unwrap();
+        run(&Args { force: true, ..args(&input, &output) }).unwrap();
         assert_eq!(spectral_exr::read(&output).unwrap().width, 3);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
     }
@@ -594,7 +619,7 @@ mod tests {
         let input = dir.path().join("in.png");
         image::RgbImage::new(2, 2).save(&input).unwrap();
         let output = dir.path().join("no/such/dir/out.exr");
-        let e = run(&args(&input, &output), &method()).unwrap_err();
+        let e = run(&args(&input, &output)).unwrap_err();
         assert!(e.downcast_ref::<WriteFailure>().is_some(), "{e:#}");
     }
 }

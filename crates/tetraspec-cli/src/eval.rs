@@ -7,17 +7,12 @@ use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 use serde_json::json;
 use tetraspec::color::RgbSpace;
-use tetraspec::construct::Upsampler;
-use tetraspec::eval::{
-    Coverage, CrossValidation, Report, RgbTable, Summary, cross_validate_with, cube_coverage, evaluate,
-};
-use tetraspec::grid::Grid;
-use tetraspec::methods::sigmoid::SigmoidTable;
-use tetraspec::spectrum::Spectrum;
+use tetraspec::eval::{Coverage, CrossValidation, Report, Summary, cross_validate, cube_coverage, evaluate};
+use tetraspec::methods::MethodKind;
 use tetraspec::spectrum::read_spectra_csv;
 
 use crate::common::{BaseArgs, ViewingArgs};
-use crate::method::{MethodArgs, MethodKind};
+use crate::method::MethodArgs;
 
 #[derive(ClapArgs)]
 pub struct Args {
@@ -37,7 +32,7 @@ pub struct Args {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-    /// RGB working space of the grid (for --method grid).
+    /// RGB working space of a table method (grid, sigmoid).
     #[arg(long, default_value = "srgb", value_name = "SPACE")]
     space: String,
     #[command(flatten)]
@@ -54,10 +49,9 @@ pub fn run(args: Args) -> Result<()> {
     }
     let colorimeter = args.viewing.colorimeter()?;
     let space: RgbSpace = args.space.parse()?;
-    let method = args.method.method;
-    let (mode, errors) = if args.reference.is_empty() {
-        if args.method.grid.is_some() {
-            bail!("cross-validation bakes a grid per fold: --grid FILE needs --reference");
+    let (mode, kind, errors) = if args.reference.is_empty() {
+        if args.method.table.is_some() {
+            bail!("cross-validation bakes a table per fold: --table FILE needs --reference");
         }
         let cv = CrossValidation {
             folds: args.folds,
@@ -71,40 +65,22 @@ pub fn run(args: Args) -> Result<()> {
             bail!("--folds {} is more than the {} measured spectra", args.folds, base.len());
         }
         args.base.add_surface(&mut base, colorimeter.observer())?;
-        let sigmoid = std::sync::OnceLock::new();
-        if method == MethodKind::Sigmoid {
-            let _ = sigmoid.set(SigmoidTable::bake(
-                &colorimeter,
-                space,
-                args.method.sigmoid_resolution,
-                &|_, _| {},
-            )?);
-        }
-        let fold = |up: &Upsampler, test: &[Spectrum]| match method {
-            MethodKind::Tetra => evaluate(up, &colorimeter, test),
-            MethodKind::Grid => {
-                let grid = Grid::bake(up, space, args.method.grid_resolution, &|_, _| {})?;
-                evaluate(&RgbTable::new(&grid, &colorimeter), &colorimeter, test)
-            }
-            // The sigmoid table does not depend on the base set: one table serves every fold.
-            MethodKind::Sigmoid => {
-                evaluate(&RgbTable::new(sigmoid.get().expect("baked"), &colorimeter), &colorimeter, test)
-            }
-        };
-        (mode, cross_validate_with(&base, &colorimeter, &cv, &fold)?)
+        let kind = args.method.method.unwrap_or(MethodKind::Tetra);
+        let recipe = args.method.recipe(kind, space);
+        (mode, kind, cross_validate(&base, &colorimeter, &cv, &recipe)?)
     } else {
         let mut refs = Vec::new();
         for path in &args.reference {
             refs.extend(read_spectra_csv(path)?.spectra);
         }
-        let engine = args.method.engine(&args.base, &args.viewing, space)?;
+        let method = args.method.build(&colorimeter, &args.base, space)?;
         let names: Vec<String> = args.reference.iter().map(|p| p.display().to_string()).collect();
-        let errors = engine.evaluate(&refs)?;
-        (format!("reference {}", names.join(", ")), errors)
+        method.prepare(refs.len());
+        (format!("reference {}", names.join(", ")), method.kind(), evaluate(method.as_ref(), &refs)?)
     };
     let report = errors.report();
     let coverage: Vec<(String, Coverage)> = if args.coverage {
-        let up = args.base.upsampler(&args.viewing)?;
+        let up = args.base.upsampler(&colorimeter)?;
         RgbSpace::ALL.iter().map(|&s| (s.name().to_string(), cube_coverage(&up, s, 17))).collect()
     } else {
         Vec::new()
@@ -117,7 +93,7 @@ pub fn run(args: Args) -> Result<()> {
         outln!(
             "{}",
             serde_json::to_string_pretty(
-                &json!({ "mode": mode, "setup": setup, "method": method.name(), "report": report, "cube_coverage": cov })
+                &json!({ "mode": mode, "setup": setup, "method": kind.name(), "report": report, "cube_coverage": cov })
             )?
         );
     } else {

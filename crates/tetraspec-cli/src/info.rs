@@ -8,8 +8,8 @@ use tetraspec::base::{BaseSet, Bouguer, SurfaceSpectra};
 use tetraspec::cie::{Illuminant, Observer};
 use tetraspec::color::RgbSpace;
 use tetraspec::construct::{ConstructionSpace, Options};
-use tetraspec::grid::DEFAULT_RESOLUTION;
-use tetraspec::methods::sigmoid::SigmoidTable;
+use tetraspec::tables::SigmoidTable;
+use tetraspec::tables::grid::DEFAULT_RESOLUTION;
 
 #[derive(ClapArgs)]
 pub struct Args {

@@ -55,7 +55,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Upsample(a) => upsample::run(a),
         Command::Bake(a) => bake::run(a),
-        Command::Convert(a) => convert::command(&a),
+        Command::Convert(a) => convert::run(a),
         Command::Render(a) => render::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Plot(a) => plot::run(a),

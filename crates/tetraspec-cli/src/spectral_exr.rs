@@ -192,6 +192,8 @@ pub struct Layout {
     /// Whether the bands are emitted radiance (`S0.` channels, in W m^-2 sr^-1 up to scale)
     /// rather than reflectance (`T.` channels).
     pub emissive: bool,
+    /// More string attributes for the header: how the image was made (`tetraspecMethod`, ...).
+    pub attributes: Vec<(String, String)>,
 }
 
 impl Layout {
@@ -272,6 +274,12 @@ fn header(layout: &Layout, plan: &[(String, usize)]) -> (Header, usize) {
             .own_attributes
             .other
             .insert(Text::from("emissiveUnits"), AttributeValue::Text(Text::from(EMISSIVE_UNITS)));
+    }
+    for (name, value) in &layout.attributes {
+        header
+            .own_attributes
+            .other
+            .insert(Text::from(name.as_str()), AttributeValue::Text(Text::from(value.as_str())));
     }
     if let Some(space) = layout.rgb_space {
         let v = |c: tetraspec::color::Chromaticity| Vec2(c.x as f32, c.y as f32);
@@ -413,6 +421,8 @@ pub struct SpectralImage {
     pub layout_version: Option<String>,
     /// Every channel name in the file, in file order.
     pub channel_names: Vec<String>,
+    /// The string attributes of the header (the layout version among them), by name.
+    pub attributes: std::collections::BTreeMap<String, String>,
 }
 
 #[cfg_attr(
@@ -470,6 +480,14 @@ pub fn read(path: &Path) -> Result<SpectralImage> {
         (Some(r), Some(g), Some(b)) => Some((0..pixels).map(|p| [r[p], g[p], b[p]]).collect()),
         _ => None,
     };
+    let attributes = [&image.attributes.other, &layer.attributes.other]
+        .into_iter()
+        .flatten()
+        .filter_map(|(k, v)| match v {
+            AttributeValue::Text(t) => Some((k.to_string(), t.to_string())),
+            _ => None,
+        })
+        .collect();
     let attribute = [&layer.attributes.other, &image.attributes.other]
         .into_iter()
         .find_map(|attrs| attrs.get(&Text::from(LAYOUT_VERSION_ATTRIBUTE)).cloned());
@@ -488,6 +506,7 @@ pub fn read(path: &Path) -> Result<SpectralImage> {
         alpha: find("A"),
         layout_version,
         channel_names: channels.iter().map(|c| c.name.to_string()).collect(),
+        attributes,
     })
 }
 
@@ -535,6 +554,7 @@ mod tests {
             alpha,
             rgb_space: Some(RgbSpace::Srgb),
             emissive: false,
+            attributes: vec![("tetraspecMethod".into(), "test".into())],
         }
     }
 
@@ -577,6 +597,7 @@ mod tests {
         assert_eq!(img.wavelengths_nm, layout.wavelengths_nm);
         assert_eq!(img.band_names, ["T.400,000000nm", "T.500,500000nm", "T.600,000000nm"]);
         assert_eq!(img.layout_version.as_deref(), Some("1.0"));
+        assert_eq!(img.attributes.get("tetraspecMethod").map(String::as_str), Some("test"));
         let n = layout.wavelengths_nm.len();
         for y in 0..layout.height {
             for x in 0..layout.width {

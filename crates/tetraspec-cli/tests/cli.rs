@@ -198,9 +198,17 @@ fn expected_wavelengths() -> Vec<f64> {
 /// Checks the structure and invariants of one JSON construction and returns its status.
 fn check_construction(v: &Value) -> String {
     let obj = v.as_object().unwrap_or_else(|| panic!("a construction is a JSON object: {v}"));
-    for key in
-        ["wavelengths_nm", "reflectance", "status", "input_xyz", "output_xyz", "delta_e2000", "vertices"]
-    {
+    for key in [
+        "wavelengths_nm",
+        "reflectance",
+        "status",
+        "step",
+        "method",
+        "input_xyz",
+        "output_xyz",
+        "delta_e2000",
+        "blend",
+    ] {
         assert!(obj.contains_key(key), "missing key {key:?} in {v}");
     }
     let wl: Vec<f64> = v["wavelengths_nm"].as_array().unwrap().iter().map(|x| num(x, "wavelength")).collect();
@@ -224,8 +232,11 @@ fn check_construction(v: &Value) -> String {
         assert_close3(output, input, 1e-9, "output_xyz of an exact construction");
         assert!(de < 1e-6, "an exact construction has round trip dE2000 {de}");
     }
-    let vertices = v["vertices"].as_array().expect("vertices is an array");
+    let vertices = v["blend"].as_array().expect("blend is an array");
     assert!((1..=4).contains(&vertices.len()), "1 to 4 vertices, got {}", vertices.len());
+    // The JSON lists the contributions of weight 1e-6 or more, and counts them all.
+    let blend_size = v["blend_size"].as_u64().expect("blend_size is a count") as usize;
+    assert!(blend_size >= vertices.len(), "{blend_size} < {}", vertices.len());
     let mut sum = 0.0;
     for vert in vertices {
         assert!(vert["index"].is_u64(), "vertex index must be a non-negative integer: {vert}");
@@ -236,7 +247,8 @@ fn check_construction(v: &Value) -> String {
             vert["source"].as_str().unwrap_or_else(|| panic!("vertex source must be a string: {vert}"));
         assert!(!source.is_empty(), "empty vertex source");
     }
-    assert!((sum - 1.0).abs() <= 1e-9, "vertex weights sum to {sum}, not 1");
+    let unlisted = (blend_size - vertices.len()) as f64;
+    assert!((sum - 1.0).abs() <= 1e-9 + 1e-6 * unlisted, "vertex weights sum to {sum}, not 1");
     // The spectrum must have the colour reported: recompute it where the tables are at hand.
     if v["illuminant"] == "D65" && v["observer"] == "cie1931" {
         let r: Vec<f64> = refl.iter().map(|x| num(x, "reflectance")).collect();
@@ -891,7 +903,7 @@ fn custom_base_set() {
     let v = upsample_json(&inside);
     assert_ne!(v["status"], "mapped", "a mid grey is inside the hull of the patches");
     assert!(num(&v["delta_e2000"], "delta_e2000") < 1e-6);
-    for vert in v["vertices"].as_array().unwrap() {
+    for vert in v["blend"].as_array().unwrap() {
         let source = vert["source"].as_str().unwrap();
         assert!(
             source.starts_with("colorchecker_10.csv"),

@@ -167,3 +167,106 @@ fn bad_scenes_name_the_line_and_the_field() {
     bad_scene(&format!("[render]\nmax_depth = 5000\n{HEAD}"), &["line 1", "render.max_depth", "1000"]);
     bad_scene("[camera\n", &["line 1"]);
 }
+
+/// The Cornell box with `extra` lines added to its `[render]` table, written into `dir`.
+fn cornell_with(dir: &Path, extra: &str) -> std::path::PathBuf {
+    let text = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(CORNELL)).unwrap();
+    let scene = dir.join("cornell.toml");
+    fs::write(&scene, text.replacen("[render]\n", &format!("[render]\n{extra}\n"), 1)).unwrap();
+    scene
+}
+
+fn mean_of(args: &[&str]) -> Vec<f64> {
+    let out = tetraspec(args);
+    assert_eq!(out.status.code(), Some(0), "{}", describe(args, &out));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    j["mean_linear_srgb"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+}
+
+#[test]
+fn the_cornell_box_renders_with_a_sigmoid_table_file_or_method() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("s.tsgrid");
+    let bake = ["bake", "--method", "sigmoid", "--resolution", "16", "-o", p(&table)];
+    assert_eq!(tetraspec(&bake).status.code(), Some(0));
+    let quick = ["--resolution", "24x24", "--spp", "8", "--json"];
+    let render = |scene: &Path| {
+        let mut args = vec!["render", p(scene)];
+        args.extend(quick);
+        mean_of(&args)
+    };
+    let grid = render(Path::new(CORNELL));
+    let sigmoid = render(&cornell_with(dir.path(), "table = \"s.tsgrid\""));
+    // Both reproduce the scene's sRGB reflectances; the means differ by noise and metamerism.
+    for k in 0..3 {
+        assert!((sigmoid[k] / grid[k] - 1.0).abs() < 0.1, "{sigmoid:?} vs {grid:?}");
+    }
+    assert_ne!(sigmoid, grid);
+    let tetra = render(&cornell_with(dir.path(), "method = \"tetra\""));
+    for k in 0..3 {
+        assert!((tetra[k] / grid[k] - 1.0).abs() < 0.1, "{tetra:?} vs {grid:?}");
+    }
+}
+
+#[test]
+fn tables_for_other_conditions_are_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, flags) in
+        [("a.tsgrid", vec!["--illuminant", "A"]), ("p3.tsgrid", vec!["--space", "display-p3"])]
+    {
+        let path = d.join(name);
+        let mut args = vec!["bake", "--resolution", "3", "-o", p(&path)];
+        args.extend(flags);
+        assert_eq!(tetraspec(&args).status.code(), Some(0));
+    }
+    for (extra, needles) in [
+        ("table = \"a.tsgrid\"", &["line 9", "render.table", "a.tsgrid", "illuminant A, not D65"]),
+        ("table = \"p3.tsgrid\"", &["line 9", "render.table", "p3.tsgrid", "space display-p3, not srgb"]),
+        (
+            "table = \"a.tsgrid\"\nmethod = \"sigmoid\"",
+            &["line 9", "render.table", "method grid, not sigmoid", ""],
+        ),
+        ("method = \"lut\"", &["line 9", "render.method", "unknown method 'lut'", ""]),
+    ] {
+        let scene = cornell_with(d, extra);
+        let args = ["render", p(&scene), "--json"];
+        assert_bad_input(&args, &tetraspec(&args), needles);
+    }
+    // The same tables are refused by upsample and convert, saying what differs.
+    let png = d.join("in.png");
+    image::RgbImage::from_pixel(2, 2, image::Rgb([100, 150, 200])).save(&png).unwrap();
+    let out = d.join("out.exr");
+    let p3 = d.join("p3.tsgrid");
+    let args = ["convert", p(&png), "-o", p(&out), "--table", p(&p3)];
+    assert_bad_input(
+        &args,
+        &tetraspec(&args),
+        &["p3.tsgrid", "space display-p3, not srgb", "--space display-p3"],
+    );
+    assert!(!out.exists());
+    let a = d.join("a.tsgrid");
+    let args = ["upsample", "--hex", "#123456", "--table", p(&a)];
+    assert_bad_input(&args, &tetraspec(&args), &["a.tsgrid", "illuminant A, not D65", "--illuminant A"]);
+}
+
+#[test]
+fn converted_textures_say_how_their_spectra_were_made() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("in.png");
+    image::RgbImage::from_pixel(3, 2, image::Rgb([100, 150, 200])).save(&png).unwrap();
+    let out = dir.path().join("out.exr");
+    let args = ["convert", p(&png), "-o", p(&out), "--method", "grid", "--grid-resolution", "4"];
+    assert_eq!(tetraspec(&args).status.code(), Some(0), "{}", describe(&args, &tetraspec(&args)));
+    let meta = exr::meta::MetaData::read_from_file(&out, false).unwrap();
+    let attrs = &meta.headers[0].own_attributes.other;
+    let text = |k: &str| match attrs.get(&exr::meta::attribute::Text::from(k)) {
+        Some(exr::meta::attribute::AttributeValue::Text(t)) => t.to_string(),
+        other => panic!("{k}: {other:?}"),
+    };
+    assert_eq!(text("tetraspecMethod"), "grid");
+    assert_eq!(text("tetraspecIlluminant"), "D65");
+    assert_eq!(text("tetraspecObserver"), "cie1931");
+    assert_eq!(text("tetraspecRgbSpace"), "srgb");
+    assert_eq!(text("tetraspecBaseFingerprint").len(), 16);
+}

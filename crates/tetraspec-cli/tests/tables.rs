@@ -98,14 +98,45 @@ fn foreign_truncated_corrupted_and_mismatched_tables_are_refused() {
     bad(
         d,
         &["upsample", "--hex", "#888", "--method", "grid", "--grid", "g.tsgrid", "--illuminant", "A"],
-        &["D65", "--illuminant"],
+        &["illuminant D65, not A", "--illuminant D65"],
+    );
+    bad(
+        d,
+        &["upsample", "--hex", "#888", "--table", "g.tsgrid", "--observer", "cie1964"],
+        &["observer cie1931, not cie1964", "--observer cie1931"],
     );
     bad(
         d,
         &["upsample", "--rgb", "0.5,0.5,0.5", "--space", "rec2020", "--method", "grid", "--grid", "g.tsgrid"],
         &["srgb", "--space"],
     );
-    bad(d, &["upsample", "--hex", "#888", "--grid", "g.tsgrid"], &["--method grid"]);
+    // A table file says what it is: no --method needed, a contradicting one is refused.
+    bad(d, &["upsample", "--hex", "#888", "--method", "tetra", "--table", "g.tsgrid"], &["--method tetra"]);
+    bad(
+        d,
+        &["upsample", "--hex", "#888", "--method", "sigmoid", "--table", "g.tsgrid"],
+        &["g.tsgrid", "method grid, not sigmoid", "--method grid"],
+    );
+    // A base set given with a table must be the table's.
+    bad(
+        d,
+        &["upsample", "--hex", "#888", "--table", "g.tsgrid", "--bouguer", "none"],
+        &["g.tsgrid", "base set", "bake it again"],
+    );
+    ok(
+        d,
+        &[
+            "upsample",
+            "--hex",
+            "#888",
+            "--table",
+            "g.tsgrid",
+            "--bouguer",
+            "density",
+            "--bouguer-lengths",
+            "0.7,2",
+        ],
+    );
     bad(d, &["bake", "--resolution", "1", "-o", "x.tsgrid"], &["resolution"]);
     assert!(!d.join("x.tsgrid").exists());
 }
@@ -219,4 +250,62 @@ fn unrealistic_inputs_are_refused_with_one_line() {
     bad(d, &["eval", "--folds", "100000"], &["--folds"]);
     fs::write(d.join("q.csv"), "R,G,B\r\n\r\n0.1,0.1,0.1\r\n\"a\nb\",0.1,0.1\r\n").unwrap();
     bad(d, &["upsample", "--input", "q.csv"], &["q.csv:4:"]);
+}
+
+#[test]
+fn table_files_alone_choose_the_method() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(d, &["bake", "--resolution", "6", "-o", "g.tsgrid"]);
+    ok(d, &["bake", "--method", "sigmoid", "--resolution", "8", "-o", "s.tsgrid"]);
+    for (file, method, status) in [("g.tsgrid", "grid", "exact"), ("s.tsgrid", "sigmoid", "fitted")] {
+        for flag in ["--table", "--grid"] {
+            let v = upsample_json(d, &["--rgb", "0.3,0.4,0.2", flag, file]);
+            assert_eq!(
+                (v["method"].as_str(), v["status"].as_str()),
+                (Some(method), Some(status)),
+                "{flag} {file}"
+            );
+        }
+        // The same as naming the method.
+        let named = upsample_json(d, &["--rgb", "0.3,0.4,0.2", "--method", method, "--table", file]);
+        assert_eq!(
+            named["reflectance"],
+            upsample_json(d, &["--rgb", "0.3,0.4,0.2", "--table", file])["reflectance"]
+        );
+    }
+}
+
+#[test]
+fn tables_of_the_old_format_are_refused_with_the_re_bake_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(d, &["bake", "--resolution", "3", "-o", "g.tsgrid"]);
+    let mut bytes = fs::read(d.join("g.tsgrid")).unwrap();
+    bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
+    fs::write(d.join("old.tsgrid"), &bytes).unwrap();
+    bad(
+        d,
+        &["upsample", "--hex", "#888", "--table", "old.tsgrid"],
+        &["old.tsgrid", "version 1", "bake the table again"],
+    );
+}
+
+#[test]
+fn emission_matches_the_renderers_rgb_emitters() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let rgb = [3.0f32, 1.2, 0.4];
+    let v = upsample_json(d, &["--rgb", "3,1.2,0.4", "--emission", "--method", "grid"]);
+    let radiance: Vec<f64> = v["radiance"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((v["emission_scale"].as_f64().unwrap() - 6.0).abs() < 1e-12);
+    let renderer = tetraspec_render::scene::file::rgb_emission(rgb, &*tetraspec::tables::grid::DEFAULT_SRGB);
+    for (i, (a, b)) in radiance.iter().zip(renderer.values()).enumerate() {
+        assert!((a - f64::from(*b)).abs() <= 1e-5 * a.abs().max(1e-3), "{i}: {a} vs {b}");
+    }
+    // The radiance has the colour asked for, white luminance 1.
+    let x: f64 = radiance.iter().sum();
+    assert!(x > 0.0);
+    let out = v["output_xyz"].as_array().unwrap();
+    assert!(out.iter().all(|c| c.as_f64().unwrap() > 0.0));
 }

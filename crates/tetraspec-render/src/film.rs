@@ -7,8 +7,10 @@
 //! XYZ through the inverse of the sRGB matrix whose white is the D65 spectrum's own XYZ (as
 //! tetraspec's tables use), so an RGB emitter's colour comes back as given.
 
+use std::sync::LazyLock;
+
 use glam::{DMat3, DVec3};
-use tetraspec::cie::{Colorimeter, Illuminant, Observer};
+use tetraspec::cie::Colorimeter;
 use tetraspec::color::RgbSpace;
 
 use crate::spectral::{Cmf, LAMBDA_HI, LAMBDA_LO, Sampled, Wavelengths};
@@ -83,10 +85,16 @@ pub struct Image {
     pub spectral: Option<(Bands, Vec<f32>)>,
 }
 
+/// The colorimetry of the film: D65 and the CIE 1931 observer. Reflectance tables the
+/// renderer uses must be made for it, so that an sRGB colour renders as itself under D65.
+pub fn colorimeter() -> &'static Colorimeter {
+    static FILM: LazyLock<Colorimeter> = LazyLock::new(Colorimeter::default);
+    &FILM
+}
+
 /// XYZ to linear sRGB with the white of the D65 spectrum.
 pub fn xyz_to_linear_srgb_matrix() -> DMat3 {
-    let c = Colorimeter::new(Illuminant::d65(), Observer::Cie1931).expect("built-in data");
-    c.rgb_to_xyz(RgbSpace::Srgb).inverse()
+    colorimeter().xyz_to_rgb(RgbSpace::Srgb)
 }
 
 impl Image {

@@ -1,11 +1,11 @@
 //! Direct construction per query with the default base set (Bouguer included), beside a
-//! brute-force octant scan of the same set, in the same run. Target (issue 2): at most 2 us per
-//! query on one core, at least 20x faster than the scan.
+//! brute-force octant scan of the same set, in the same run: the index should make a query at
+//! most 2 us on one core, at least 20x faster than the scan.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use tetraspec::construct::{Upsampler, random_in_hull_colours};
+use tetraspec::construct::{Search, Upsampler, random_in_hull_colours};
 
 fn construct(c: &mut Criterion) {
     let up = Upsampler::default_d65();
@@ -22,13 +22,13 @@ fn construct(c: &mut Criterion) {
     group.bench_function("brute_force_scan", |b| {
         b.iter(|| {
             i = (i + 1) % colours.len();
-            black_box(up.upsample_xyz_by_scan(colours[i]).ok())
+            black_box(up.upsample_xyz_with(colours[i], Search::Scan).ok())
         })
     });
     group.bench_function("octant_search_only", |b| {
         b.iter(|| {
             i = (i + 1) % colours.len();
-            black_box(up.octant_neighbours(colours[i]))
+            black_box(up.octant_neighbours(colours[i], Search::Index))
         })
     });
     group.finish();

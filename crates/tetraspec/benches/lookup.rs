@@ -1,17 +1,17 @@
 //! Table lookups on the same random linear sRGB inputs, one thread: our grid of constructions
-//! against the Jakob-Hanika sigmoid table (the yardstick of issue 3: the grid must be no slower
-//! on any of the three lookups). `tetraspec bench lookup --json` prints the same figures.
+//! against the Jakob-Hanika sigmoid table, which the grid should match or beat on each of the
+//! three lookups. `tetraspec bench lookup --json` prints the same figures.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use tetraspec::color::RgbSpace;
 use tetraspec::construct::Upsampler;
-use tetraspec::grid::{DEFAULT_RESOLUTION, Grid};
 use tetraspec::methods::RgbToSpectrum;
-use tetraspec::methods::sigmoid::SigmoidTable;
 use tetraspec::random::SplitMix64;
 use tetraspec::spectrum::SAMPLES;
+use tetraspec::tables::grid::DEFAULT_RESOLUTION;
+use tetraspec::tables::{Grid, SigmoidTable};
 
 fn lookups(c: &mut Criterion) {
     let up = Upsampler::default_d65();

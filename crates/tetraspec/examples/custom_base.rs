@@ -42,7 +42,7 @@ fn main() {
     for rgb in [[0.3, 0.3, 0.3], [0.5, 0.2, 0.1], [0.1, 0.3, 0.6]] {
         let c = up.upsample_rgb(RgbSpace::Srgb, rgb).expect("a finite colour");
         let sources: Vec<String> = c
-            .vertices()
+            .blend()
             .iter()
             .map(|v| {
                 format!("{:.2} {} [{}]", v.weight, up.base().name(v.index), up.base().source(v.index).name)

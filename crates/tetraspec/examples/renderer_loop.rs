@@ -16,7 +16,7 @@ use tetraspec::spectrum::{LAMBDA_MAX, LAMBDA_MIN};
 fn main() {
     // A 16^3 grid of constructions over linear sRGB, baked on first use (about 0.3 s). A
     // renderer would rather `tetraspec bake` it once and `Grid::read` the file.
-    let grid = &*tetraspec::grid::DEFAULT_SRGB;
+    let grid = &*tetraspec::tables::grid::DEFAULT_SRGB;
     let colorimeter = Colorimeter::default();
     let cmfs = Observer::Cie1931.cmfs();
     let d65 = colorimeter.illuminant().spd();
@@ -44,7 +44,7 @@ fn main() {
             }
         }
         let xyz = xyz.map(|c| c / white);
-        let rgb = colorimeter.rgb_to_xyz(RgbSpace::Srgb).inverse() * glam::DVec3::from(xyz);
+        let rgb = colorimeter.xyz_to_rgb(RgbSpace::Srgb) * glam::DVec3::from(xyz);
         println!("texel {texel:?} -> rendered linear sRGB [{:.3}, {:.3}, {:.3}]", rgb.x, rgb.y, rgb.z);
     }
 }

@@ -21,7 +21,7 @@ fn main() {
     let up = Upsampler::default_d65();
     let c = up.upsample_rgb(RgbSpace::Srgb, rgb).expect("a finite colour");
     println!("{hex}: {} ({}), round-trip dE2000 {:.1e}", c.status.name(), c.step.name(), c.delta_e2000());
-    for v in c.vertices() {
+    for v in c.blend() {
         let corner = v.corner.map_or(String::from("-"), |c| format!("{c:?}"));
         println!(
             "  {corner} weight {:.3}  {} [{}]",

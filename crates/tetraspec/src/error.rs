@@ -51,6 +51,19 @@ pub enum Error {
     /// A table file that cannot be used (foreign, truncated, corrupted, mismatched).
     #[error("{0}")]
     BadTable(String),
+    /// A table file made for other conditions than the caller's.
+    #[error("{file}: the table was made for {field} {table}, not {expected}")]
+    TableMismatch {
+        /// The table file.
+        file: String,
+        /// What differs: `method`, `illuminant`, `illuminant spectrum`, `observer`, `space` or
+        /// `base set`.
+        field: String,
+        /// The table's value (a fingerprint for the illuminant spectrum and the base set).
+        table: String,
+        /// The caller's.
+        expected: String,
+    },
     /// A parameter out of its range.
     #[error("invalid parameter: {0}")]
     InvalidParameter(String),

@@ -12,9 +12,10 @@
 //!
 //! Results are summarised as median, 95th percentile and maximum.
 //! [`cross_validate`] reconstructs a base set from the rest of itself, fold by fold, so that a
-//! spectrum is never its own neighbour.
+//! spectrum is never its own neighbour. Any [`Method`] can be evaluated.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -22,13 +23,11 @@ use serde::Serialize;
 use crate::base::{BaseSet, Bouguer, SourceKind};
 use crate::cie::{Colorimeter, Illuminant, ObjectColorSolid};
 use crate::color::{RgbSpace, delta_e2000};
-use crate::construct::{Options, Step, Upsampler};
+use crate::construct::{Options, Upsampler};
 use crate::error::Result;
-use crate::methods::RgbToSpectrum;
+use crate::methods::{Method, Provenance, Recipe, Status};
 use crate::random::SplitMix64;
-use crate::spectrum::SAMPLES;
 use crate::spectrum::Spectrum;
-use glam::DMat3;
 
 /// Median, 95th percentile and maximum of a sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -57,7 +56,7 @@ impl Summary {
 }
 
 /// Per-spectrum errors of one evaluation.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Errors {
     /// Spectral RMSE over 400-700 nm.
     pub rmse: Vec<f64>,
@@ -67,8 +66,8 @@ pub struct Errors {
     pub metamerism_a: Vec<f64>,
     /// CIEDE2000 under illuminant F11.
     pub metamerism_f11: Vec<f64>,
-    /// The construction step that answered each colour.
-    pub step: Vec<&'static str>,
+    /// How each colour was answered.
+    pub provenance: Vec<Provenance>,
 }
 
 /// The summary of an evaluation.
@@ -84,9 +83,9 @@ pub struct Report {
     pub metamerism_a_de2000: Summary,
     /// Metamerism under F11.
     pub metamerism_f11_de2000: Summary,
-    /// Share of colours answered without mapping (inside the base hull).
+    /// Share of colours answered without mapping (inside the base hull, or a table's cube).
     pub in_hull: f64,
-    /// Colours per construction step.
+    /// Colours per step ([`Provenance::step_name`]).
     pub steps: BTreeMap<&'static str, usize>,
     /// Median spectral RMSE of the colours each step answered.
     pub step_rmse_median: BTreeMap<&'static str, f64>,
@@ -99,18 +98,18 @@ impl Errors {
         self.round_trip.extend(other.round_trip);
         self.metamerism_a.extend(other.metamerism_a);
         self.metamerism_f11.extend(other.metamerism_f11);
-        self.step.extend(other.step);
+        self.provenance.extend(other.provenance);
     }
 
     /// The summary.
     pub fn report(&self) -> Report {
         let count = self.rmse.len();
         let mut by_step: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
-        for (step, rmse) in self.step.iter().zip(&self.rmse) {
-            by_step.entry(step).or_default().push(*rmse);
+        for (p, rmse) in self.provenance.iter().zip(&self.rmse) {
+            by_step.entry(p.step_name()).or_default().push(*rmse);
         }
         let steps: BTreeMap<&'static str, usize> = by_step.iter().map(|(k, v)| (*k, v.len())).collect();
-        let mapped = steps.get(Step::MappedToHull.name()).copied().unwrap_or(0);
+        let mapped = self.provenance.iter().filter(|p| p.status() == Status::Mapped).count();
         Report {
             count,
             rmse: Summary::of(&self.rmse),
@@ -121,45 +120,6 @@ impl Errors {
             step_rmse_median: by_step.iter().map(|(k, v)| (*k, Summary::of(v).median)).collect(),
             steps,
         }
-    }
-}
-
-/// Something that makes a spectrum for a colour: the construction, or a method to compare.
-pub trait Method: Sync {
-    /// The spectrum for XYZ colour `xyz` and the step that made it.
-    fn reconstruct(&self, xyz: crate::color::Xyz) -> (Spectrum, &'static str);
-}
-
-/// A table method ([`RgbToSpectrum`]) seen through XYZ: the colour is converted to the table's
-/// linear RGB; components outside [0, 1] are clamped by the table, and reported as the step
-/// `table-clamped`.
-pub struct RgbTable<'a> {
-    table: &'a dyn RgbToSpectrum,
-    to_rgb: DMat3,
-}
-
-impl<'a> RgbTable<'a> {
-    /// Wraps `table` for colours under `colorimeter`.
-    pub fn new(table: &'a dyn RgbToSpectrum, colorimeter: &Colorimeter) -> Self {
-        RgbTable { table, to_rgb: colorimeter.rgb_to_xyz(table.space()).inverse() }
-    }
-}
-
-impl Method for RgbTable<'_> {
-    fn reconstruct(&self, xyz: crate::color::Xyz) -> (Spectrum, &'static str) {
-        let rgb = (self.to_rgb * xyz.to_vec3()).to_array().map(|v| v as f32);
-        let mut out = [0f32; SAMPLES];
-        self.table.spectrum(rgb, &mut out);
-        let tolerance = crate::grid::CUBE_TOLERANCE;
-        let inside = rgb.iter().all(|v| (-tolerance..=1.0 + tolerance).contains(v));
-        (Spectrum::new(out.map(f64::from)), if inside { "table" } else { "table-clamped" })
-    }
-}
-
-impl Method for Upsampler {
-    fn reconstruct(&self, xyz: crate::color::Xyz) -> (Spectrum, &'static str) {
-        let c = self.upsample_xyz(xyz).expect("colours of measured spectra are finite");
-        (c.spectrum, c.step.name())
     }
 }
 
@@ -182,31 +142,33 @@ impl Metamerism {
     }
 }
 
-/// Reconstructs each of `references` from its colour under `colorimeter` with `method`.
-pub fn evaluate(method: &dyn Method, colorimeter: &Colorimeter, references: &[Spectrum]) -> Result<Errors> {
+/// Reconstructs each of `references` from its colour under the method's colorimeter.
+pub fn evaluate(method: &dyn Method, references: &[Spectrum]) -> Result<Errors> {
+    let colorimeter = method.colorimeter();
     let meta = Metamerism::new(colorimeter)?;
     let rows: Vec<_> = references
         .par_iter()
         .map(|r| {
             let xyz = colorimeter.xyz(r);
-            let (s, step) = method.reconstruct(xyz);
-            let de = delta_e2000(colorimeter.lab(xyz), colorimeter.lab(colorimeter.xyz(&s)));
-            (
-                r.rmse(&s, 400.0, 700.0),
+            let answer = method.answer_xyz(xyz)?;
+            let s = &answer.spectrum;
+            let de = delta_e2000(colorimeter.lab(xyz), colorimeter.lab(colorimeter.xyz(s)));
+            Ok((
+                r.rmse(s, 400.0, 700.0),
                 de,
-                Metamerism::de(&meta.a, r, &s),
-                Metamerism::de(&meta.f11, r, &s),
-                step,
-            )
+                Metamerism::de(&meta.a, r, s),
+                Metamerism::de(&meta.f11, r, s),
+                answer.provenance,
+            ))
         })
-        .collect();
+        .collect::<Result<_>>()?;
     let mut errors = Errors::default();
-    for (rmse, de, a, f11, step) in rows {
+    for (rmse, de, a, f11, provenance) in rows {
         errors.rmse.push(rmse);
         errors.round_trip.push(de);
         errors.metamerism_a.push(a);
         errors.metamerism_f11.push(f11);
-        errors.step.push(step);
+        errors.provenance.push(provenance);
     }
     Ok(errors)
 }
@@ -233,7 +195,7 @@ pub fn cube_coverage(up: &Upsampler, space: RgbSpace, n: usize) -> Coverage {
             let rgb = [k % n, k / n % n, k / (n * n)].map(|i| i as f64 * step);
             let xyz = up.colorimeter().rgb_to_xyz_color(space, rgb);
             let c = up.upsample_xyz(xyz).expect("grid colours are finite");
-            let inside = c.status != crate::construct::Status::Mapped;
+            let inside = c.status != Status::Mapped;
             let realisable = solid.contains(xyz);
             (inside, realisable, if !inside && realisable { c.delta_e2000() } else { 0.0 })
         })
@@ -267,11 +229,26 @@ impl Default for CrossValidation {
     }
 }
 
-/// k-fold cross-validation of the construction over the measured spectra of `base`: each fold
-/// is reconstructed by an upsampler built from the other folds (plus their Bouguer spectra,
-/// and any non-measured spectra of `base`).
-pub fn cross_validate(base: &BaseSet, colorimeter: &Colorimeter, cv: &CrossValidation) -> Result<Errors> {
-    cross_validate_with(base, colorimeter, cv, &|up, test| evaluate(up, colorimeter, test))
+/// k-fold cross-validation of the method `recipe` makes over the measured spectra of `base`:
+/// each fold is reconstructed by the method built from an upsampler of the other folds (plus
+/// their Bouguer spectra, and any non-measured spectra of `base`). A method that uses no base
+/// set (the sigmoid table) is built once for every fold.
+pub fn cross_validate(
+    base: &BaseSet,
+    colorimeter: &Colorimeter,
+    cv: &CrossValidation,
+    recipe: &Recipe,
+) -> Result<Errors> {
+    let shared: Option<Arc<dyn Method>> = if recipe.kind.uses_base() {
+        None
+    } else {
+        let no_base = || Err(crate::Error::InvalidParameter(format!("{} uses no base set", recipe.kind)));
+        Some(recipe.build(colorimeter, no_base)?)
+    };
+    cross_validate_with(base, colorimeter, cv, &|up, test| match &shared {
+        Some(method) => evaluate(method.as_ref(), test),
+        None => evaluate(recipe.build(colorimeter, || Ok(Arc::new(up)))?.as_ref(), test),
+    })
 }
 
 /// As [`cross_validate`], with `fold(upsampler, test spectra)` evaluating each fold: a grid
@@ -280,7 +257,7 @@ pub fn cross_validate_with(
     base: &BaseSet,
     colorimeter: &Colorimeter,
     cv: &CrossValidation,
-    fold: &dyn Fn(&Upsampler, &[Spectrum]) -> Result<Errors>,
+    fold: &dyn Fn(Upsampler, &[Spectrum]) -> Result<Errors>,
 ) -> Result<Errors> {
     let folds = cv.folds.max(2);
     let measured: Vec<usize> =
@@ -295,7 +272,7 @@ pub fn cross_validate_with(
         let up = Upsampler::new(train, colorimeter.clone(), cv.options.clone())?;
         let test: Vec<Spectrum> =
             measured.iter().filter(|&&i| fold_of(i) == k).map(|&i| base.spectrum(i).clone()).collect();
-        errors.extend(fold(&up, &test)?);
+        errors.extend(fold(up, &test)?);
     }
     Ok(errors)
 }
@@ -317,23 +294,35 @@ mod tests {
     fn a_method_that_returns_the_truth_scores_zero() {
         struct Oracle(Vec<Spectrum>, Colorimeter);
         impl Method for Oracle {
-            fn reconstruct(&self, xyz: crate::color::Xyz) -> (Spectrum, &'static str) {
+            fn kind(&self) -> crate::methods::MethodKind {
+                crate::methods::MethodKind::Tetra
+            }
+            fn colorimeter(&self) -> &Colorimeter {
+                &self.1
+            }
+            fn answer_xyz(&self, xyz: crate::color::Xyz) -> Result<crate::methods::Answer> {
                 let s = self.0.iter().find(|s| self.1.xyz(s) == xyz).unwrap().clone();
-                (s, "oracle")
+                let p = Provenance::Tetra(crate::construct::Step::PaperTetrahedra);
+                Ok(crate::methods::Answer::new(&self.1, xyz, s, p, Vec::new()))
+            }
+            fn lookup(self: Arc<Self>, _: RgbSpace) -> Result<Arc<dyn crate::methods::RgbToSpectrum>> {
+                Err(crate::Error::InvalidParameter("the oracle has no fast path".into()))
             }
         }
         let refs: Vec<Spectrum> = BaseSet::munsell().spectra()[..20].to_vec();
         let c = Colorimeter::default();
-        let e = evaluate(&Oracle(refs.clone(), c.clone()), &c, &refs).unwrap();
+        let e = evaluate(&Oracle(refs.clone(), c.clone()), &refs).unwrap();
         assert!(e.rmse.iter().chain(&e.metamerism_a).all(|&x| x == 0.0));
-        assert_eq!(e.report().steps["oracle"], 20);
+        assert_eq!(e.report().steps["paper-tetrahedra"], 20);
+        assert_eq!(e.report().in_hull, 1.0);
     }
 
     #[test]
     fn cross_validation_never_uses_the_spectrum_itself() {
         let base = BaseSet::munsell();
         let cv = CrossValidation { bouguer: Bouguer::none(), ..Default::default() };
-        let e = cross_validate(&base, &Colorimeter::default(), &cv).unwrap();
+        let recipe = Recipe::new(crate::methods::MethodKind::Tetra);
+        let e = cross_validate(&base, &Colorimeter::default(), &cv, &recipe).unwrap();
         assert_eq!(e.rmse.len(), base.len());
         // A spectrum found in its own training set would give RMSE 0 with paper tetrahedra.
         assert!(e.rmse.iter().filter(|&&x| x < 1e-9).count() < 5);

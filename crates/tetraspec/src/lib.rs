@@ -10,7 +10,8 @@
 //!
 //! ```
 //! use tetraspec::color::{RgbSpace, Xyz};
-//! use tetraspec::construct::{Status, Upsampler};
+//! use tetraspec::construct::Upsampler;
+//! use tetraspec::methods::Status;
 //!
 //! let up = Upsampler::default_d65(); // embedded Munsell + TM-30 base, D65, CIE 1931
 //! let c = up.upsample_rgb(RgbSpace::Srgb, [0.6, 0.25, 0.1]).unwrap();
@@ -18,7 +19,7 @@
 //! assert!(c.delta_e2000() < 1e-6);
 //! let (lo, hi) = c.spectrum.range();
 //! assert!(lo >= 0.0 && hi <= 1.0);
-//! let names: Vec<&str> = c.vertices().iter().map(|v| up.base().name(v.index)).collect();
+//! let names: Vec<&str> = c.blend().iter().map(|v| up.base().name(v.index)).collect();
 //! assert!(!names.is_empty());
 //!
 //! // XYZ under the illuminant, white Y = 1; a colour no reflectance can have is mapped.
@@ -27,16 +28,18 @@
 //! assert!(c.delta_e2000() > 0.0);
 //! ```
 //!
-//! In a renderer's inner loop, a grid table ([`grid`]) answers one or four wavelengths in
+//! Every method (the construction, a grid table of it, the Jakob-Hanika sigmoid table) is a
+//! [`methods::Method`]: the same calls, answers with a typed provenance ([`methods`]). In a
+//! renderer's inner loop, a grid table ([`tables`]) answers one or four wavelengths in
 //! constant time without allocating:
 //!
 //! ```
 //! use tetraspec::methods::RgbToSpectrum;
 //!
-//! let grid = &*tetraspec::grid::DEFAULT_SRGB; // baked on first use, about 0.3 s
-//! let albedo = [0.8f32, 0.3, 0.1];            // linear sRGB of a texel
+//! let grid = &*tetraspec::tables::grid::DEFAULT_SRGB; // baked on first use, about 0.3 s
+//! let albedo = [0.8f32, 0.3, 0.1];                    // linear sRGB of a texel
 //! let mut throughput = [1.0f32; 4];
-//! let hero = [430.0, 530.0, 630.0, 730.0];    // a path's four wavelengths, nm
+//! let hero = [430.0, 530.0, 630.0, 730.0];            // a path's four wavelengths, nm
 //! let mut r = [0.0f32; 4];
 //! grid.values(albedo, &hero, &mut r);
 //! for k in 0..4 {
@@ -62,7 +65,7 @@
 //! base.add_measured("my paints", &parse_spectra_csv(csv, "paints.csv").unwrap());
 //! let up = Upsampler::new(base, Colorimeter::default(), Options::default()).unwrap();
 //! let grey = up.upsample_rgb(tetraspec::color::RgbSpace::Srgb, [0.3, 0.3, 0.3]).unwrap();
-//! assert_eq!(up.base().source(grey.vertices()[0].index).name, "my paints");
+//! assert_eq!(up.base().source(grey.blend()[0].index).name, "my paints");
 //! ```
 //!
 //! The same three as runnable programs: `cargo run --release -p tetraspec --example upsample
@@ -72,9 +75,9 @@
 //! Modules: [`spectrum`] (the 380-780 nm / 5 nm grid, CSV), [`cie`] (observers,
 //! illuminants, colorimetry, the object-colour solid), [`color`] (XYZ, CIELAB, CIEDE2000, RGB
 //! spaces, adaptation), [`base`] (base sets, Bouguer generation, surface spectra),
-//! [`construct`] (the construction), [`grid`] (tables and their file format), [`methods`]
-//! (the common lookup interface, the Jakob-Hanika sigmoid method), [`eval`] (accuracy against
-//! measured spectra).
+//! [`construct`] (the construction), [`tables`] (the grid, the Jakob-Hanika sigmoid table,
+//! their file format), [`methods`] (the one interface every method implements, with typed
+//! provenance), [`eval`] (accuracy against measured spectra).
 
 pub mod base;
 pub mod cie;
@@ -82,9 +85,9 @@ pub mod color;
 pub mod construct;
 pub mod error;
 pub mod eval;
-pub mod grid;
 pub mod methods;
 pub mod random;
 pub mod spectrum;
+pub mod tables;
 
 pub use error::{Error, Result};

@@ -9,7 +9,8 @@ use tetraspec::base::{BaseSet, Bouguer};
 use tetraspec::cie::{Colorimeter, ObjectColorSolid};
 use tetraspec::color::{RgbSpace, Xyz};
 use tetraspec::construct::index::octant_of;
-use tetraspec::construct::{Construction, Options, Status, Step, Upsampler, random_in_hull_colours};
+use tetraspec::construct::{Construction, Options, Search, Step, Upsampler, random_in_hull_colours};
+use tetraspec::methods::Status;
 use tetraspec::spectrum::Spectrum;
 
 static UP: LazyLock<Upsampler> = LazyLock::new(Upsampler::default_d65);
@@ -17,10 +18,10 @@ static UP: LazyLock<Upsampler> = LazyLock::new(Upsampler::default_d65);
 fn assert_valid(c: &Construction, what: &str) {
     let (lo, hi) = c.spectrum.range();
     assert!(lo >= 0.0 && hi <= 1.0, "{what}: values in [{lo}, {hi}]");
-    let w: f64 = c.vertices().iter().map(|v| v.weight).sum();
+    let w: f64 = c.blend().iter().map(|v| v.weight).sum();
     assert!((w - 1.0).abs() < 1e-12, "{what}: weights sum to {w}");
-    assert!(c.vertices().iter().all(|v| v.weight > 0.0), "{what}: non-positive weight");
-    assert!((1..=4).contains(&c.vertices().len()), "{what}: {} vertices", c.vertices().len());
+    assert!(c.blend().iter().all(|v| v.weight > 0.0), "{what}: non-positive weight");
+    assert!((1..=4).contains(&c.blend().len()), "{what}: {} vertices", c.blend().len());
 }
 
 fn assert_exact_colour(c: &Construction, what: &str) {
@@ -71,13 +72,13 @@ fn paper_vertices_come_from_the_octants_they_are_named_for() {
             continue;
         }
         let q = UP.to_construction_space(p);
-        for v in c.vertices() {
+        for v in c.blend() {
             let corner = v.corner.expect("paper vertices carry their corner");
             assert_eq!(octant_of(q, UP.base_point(v.index)), corner.octant(), "{corner:?}");
         }
         // The vertices are the nearest base points of their octants.
-        let neighbours = UP.octant_neighbours(p);
-        for v in c.vertices() {
+        let neighbours = UP.octant_neighbours(p, Search::Index);
+        for v in c.blend() {
             assert_eq!(neighbours[v.corner.unwrap() as usize], Some(v.index));
         }
     }
@@ -110,7 +111,7 @@ fn without_fallback_unanswered_colours_are_mapped_not_wrong() {
         match c.status {
             Status::Exact => assert_exact_colour(&c, "no-fallback"),
             Status::Mapped => mapped += 1,
-            Status::Fallback => panic!("fallback ran although disabled"),
+            Status::Fallback | Status::Fitted => panic!("{:?} although the fallback is disabled", c.status),
         }
     }
     assert!(mapped > 0, "the paper rule alone should miss some in-hull colours");
@@ -165,7 +166,7 @@ fn spectra_are_the_blends_of_their_vertices_at_the_bases_precision() {
     assert!(base.spectra().iter().all(|s| s.values().iter().all(|&v| f64::from(v as f32) == v)));
     for c in random_in_hull_colours(&UP, 500, 11) {
         let got = UP.upsample_xyz(c).unwrap();
-        let blend = Spectrum::blend(got.vertices().iter().map(|v| (v.weight, base.spectrum(v.index))));
+        let blend = Spectrum::blend(got.blend().iter().map(|v| (v.weight, base.spectrum(v.index))));
         let d =
             got.spectrum.values().iter().zip(blend.values()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         assert!(d < 1e-15, "{c:?}: {d}");
@@ -177,7 +178,7 @@ fn spectra_are_the_blends_of_their_vertices_at_the_bases_precision() {
 fn kd_tree_and_scan_give_the_same_constructions() {
     for p in random_in_hull_colours(&UP, 500, 9) {
         let a = UP.upsample_xyz(p).unwrap();
-        let b = UP.upsample_xyz_by_scan(p).unwrap();
+        let b = UP.upsample_xyz_with(p, Search::Scan).unwrap();
         assert_eq!(a.step, b.step);
         assert!((a.output_xyz.to_vec3() - b.output_xyz.to_vec3()).length() < 1e-12);
     }
@@ -193,10 +194,10 @@ fn candidate_cells_give_the_scans_constructions() {
         .map(|_| UP.colorimeter().rgb_to_xyz_color(RgbSpace::Srgb, [(); 3].map(|_| rng.next_f64())))
         .collect();
     for p in random_in_hull_colours(&UP, 3000, 17).into_iter().chain(spread) {
-        assert_eq!(UP.octant_neighbours(p), UP.octant_neighbours_by_scan(p), "{p:?}");
-        let (a, b) = (UP.upsample_xyz(p).unwrap(), UP.upsample_xyz_by_scan(p).unwrap());
+        assert_eq!(UP.octant_neighbours(p, Search::Index), UP.octant_neighbours(p, Search::Scan), "{p:?}");
+        let (a, b) = (UP.upsample_xyz(p).unwrap(), UP.upsample_xyz_with(p, Search::Scan).unwrap());
         assert_eq!(a.step, b.step);
-        assert_eq!(a.vertices(), b.vertices(), "{p:?}");
+        assert_eq!(a.blend(), b.blend(), "{p:?}");
     }
 }
 

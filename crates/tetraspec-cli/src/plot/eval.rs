@@ -16,7 +16,7 @@ use tetraspec::spectrum::read_spectra_csv;
 use super::CompareArgs;
 use super::style::{self, Figure, OutputArgs, drawing, palette};
 use crate::common::{BaseArgs, ViewingArgs};
-use crate::method::MethodKind;
+use tetraspec::methods::MethodKind;
 
 #[derive(ClapArgs)]
 pub struct Args {
@@ -130,10 +130,9 @@ pub fn run(args: Args) -> Result<()> {
         bail!("--reference: no spectra in the files given");
     }
     let kinds = args.compare.kinds(&[MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid]);
-    let engines = args.compare.engines(&kinds, &args.base, &args.viewing, space)?;
     let mut methods = Vec::new();
-    for (kind, engine) in &engines {
-        methods.push((kind.name(), engine.evaluate(&refs)?));
+    for method in args.compare.methods(&kinds, &colorimeter, &args.base, space)? {
+        methods.push((method.kind().name(), tetraspec::eval::evaluate(method.as_ref(), &refs)?));
     }
     let names: Vec<String> = args
         .reference

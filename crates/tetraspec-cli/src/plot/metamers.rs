@@ -21,7 +21,7 @@ use super::CompareArgs;
 use super::style::{self, Figure, OutputArgs, drawing};
 use crate::colours::{ColourArgs, Query};
 use crate::common::{BaseArgs, ViewingArgs};
-use crate::method::MethodKind;
+use tetraspec::methods::MethodKind;
 
 /// The lights the swatches are shown under.
 const LIGHTS: [&str; 3] = ["D65", "A", "F11"];
@@ -98,7 +98,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let space = args.colours.space()?;
     let kinds = args.compare.kinds(&[MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid]);
-    let engines = args.compare.engines(&kinds, &args.base, &args.viewing, space)?;
+    let methods = args.compare.methods(&kinds, &colorimeter, &args.base, space)?;
     let d65 = RgbSpace::Srgb.nominal_white();
     let lights = LIGHTS
         .iter()
@@ -110,8 +110,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut rows = Vec::new();
     for (q, m) in queries.iter().zip(&measured) {
         let mut spectra: Vec<Spectrum> = m.iter().cloned().collect();
-        for (_, engine) in &engines {
-            spectra.push(engine.answer(q.xyz)?.spectrum);
+        for method in &methods {
+            spectra.push(method.answer_xyz(q.xyz)?.spectrum);
         }
         let swatches = spectra
             .iter()

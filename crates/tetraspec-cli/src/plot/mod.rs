@@ -14,14 +14,18 @@ mod spectrum;
 mod style;
 mod tetra;
 
+use std::sync::Arc;
+
 use anyhow::Result;
 use clap::{Args as ClapArgs, Subcommand};
+use tetraspec::cie::Colorimeter;
 use tetraspec::color::RgbSpace;
-use tetraspec::grid::DEFAULT_RESOLUTION;
-use tetraspec::methods::sigmoid::SigmoidTable;
+use tetraspec::methods::{Method, MethodKind, Recipe};
+use tetraspec::tables::SigmoidTable;
+use tetraspec::tables::grid::DEFAULT_RESOLUTION;
 
-use crate::common::{BaseArgs, ViewingArgs};
-use crate::method::{Engine, MethodKind, Table};
+use crate::common::BaseArgs;
+use crate::method::{given, method_parser, shared_upsampler};
 
 /// `tetraspec plot`.
 #[derive(ClapArgs)]
@@ -63,7 +67,7 @@ pub fn run(args: Args) -> Result<()> {
 #[derive(ClapArgs, Clone, Debug)]
 pub struct CompareArgs {
     /// Methods to compare, comma separated or repeated: tetra, grid, sigmoid.
-    #[arg(long = "method", value_enum, value_delimiter = ',', value_name = "METHOD,...")]
+    #[arg(long = "method", value_parser = method_parser(), value_delimiter = ',', value_name = "METHOD,...")]
     pub methods: Vec<MethodKind>,
     /// Nodes per axis of the grid baked for the grid method.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_RESOLUTION)]
@@ -73,7 +77,6 @@ pub struct CompareArgs {
     pub sigmoid_resolution: usize,
 }
 
-/// The method's name as the command line writes it.
 impl CompareArgs {
     /// The methods given, in order and without repeats, or `default` when none is.
     pub fn kinds(&self, default: &[MethodKind]) -> Vec<MethodKind> {
@@ -87,38 +90,27 @@ impl CompareArgs {
         kinds
     }
 
-    /// An engine per kind, in order: tables for `space` are baked in memory, a grid from the
-    /// same upsampler as the direct construction.
-    pub fn engines(
+    /// A method per kind, in order, for colours under `colorimeter`: tables for `space` are
+    /// baked in memory, from one upsampler that the direct construction shares.
+    pub fn methods(
         &self,
         kinds: &[MethodKind],
+        colorimeter: &Colorimeter,
         base: &BaseArgs,
-        viewing: &ViewingArgs,
         space: RgbSpace,
-    ) -> Result<Vec<(MethodKind, Engine)>> {
-        let colorimeter = viewing.colorimeter()?;
-        let needs_upsampler = kinds.iter().any(|k| matches!(k, MethodKind::Tetra | MethodKind::Grid));
-        let mut up = if needs_upsampler { Some(base.upsampler(viewing)?) } else { None };
-        let mut engines = Vec::new();
-        for &kind in kinds {
-            let engine = match kind {
-                MethodKind::Grid => {
-                    let up = up.as_ref().expect("built for the grid");
-                    Engine::table(Table::bake_grid(up, space, self.grid_resolution)?, colorimeter.clone())
-                }
-                MethodKind::Sigmoid => Engine::table(
-                    Table::bake_sigmoid(&colorimeter, space, self.sigmoid_resolution)?,
-                    colorimeter.clone(),
-                ),
-                MethodKind::Tetra => continue,
-            };
-            engines.push((kind, engine));
-        }
-        if kinds.contains(&MethodKind::Tetra) {
-            let tetra = Engine::Tetra(Box::new(up.take().expect("built for tetra")));
-            let at = kinds.iter().position(|k| *k == MethodKind::Tetra).expect("present");
-            engines.insert(at, (MethodKind::Tetra, tetra));
-        }
-        Ok(engines)
+    ) -> Result<Vec<Arc<dyn Method>>> {
+        let up = shared_upsampler(kinds, colorimeter, base)?;
+        kinds
+            .iter()
+            .map(|&kind| {
+                let recipe = Recipe {
+                    space,
+                    grid_resolution: self.grid_resolution,
+                    sigmoid_resolution: self.sigmoid_resolution,
+                    ..Recipe::new(kind)
+                };
+                Ok(recipe.build(colorimeter, given(&up))?)
+            })
+            .collect()
     }
 }

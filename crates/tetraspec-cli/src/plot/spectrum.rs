@@ -1,6 +1,7 @@
-//! `tetraspec plot spectrum`: for each colour, the constructed spectrum and the vertex spectra
-//! it blends, with their weights and source sets in the legend (the paper's Figure 3b), and,
-//! with `--method`, the grid or sigmoid spectrum of the same colour.
+//! `tetraspec plot spectrum`: for each colour, the spectrum of the first direct method of
+//! `--method` (the construction by default) and the base spectra it blends, heaviest first,
+//! with their weights and source sets in the legend (the paper's Figure 3b), and the other
+//! methods' spectra of the same colour.
 
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
@@ -14,7 +15,7 @@ use super::CompareArgs;
 use super::style::{self, Figure, OutputArgs, drawing, palette};
 use crate::colours::ColourArgs;
 use crate::common::{BaseArgs, ViewingArgs};
-use crate::method::MethodKind;
+use tetraspec::methods::MethodKind;
 
 /// Most colours one figure holds (one panel each).
 pub const MAX_COLOURS: usize = 12;
@@ -57,6 +58,9 @@ struct SpectrumFigure {
     xyz_to_srgb: glam::DMat3,
 }
 
+/// Blend spectra a panel draws, heaviest first (the rest are named by count in the legend).
+pub const MAX_CONTRIBUTORS: usize = 8;
+
 pub fn run(args: Args) -> Result<()> {
     args.out.check()?;
     let colorimeter = args.viewing.colorimeter()?;
@@ -64,53 +68,69 @@ pub fn run(args: Args) -> Result<()> {
     if queries.len() > MAX_COLOURS {
         bail!("{} colours are too many for one plot (at most {MAX_COLOURS})", queries.len());
     }
-    let mut kinds = vec![MethodKind::Tetra];
-    kinds.extend(args.compare.kinds(&[]).into_iter().filter(|k| *k != MethodKind::Tetra));
-    let engines = args.compare.engines(&kinds, &args.base, &args.viewing, args.colours.space()?)?;
-    let up = engines[0].1.upsampler().expect("tetra comes first");
+    // The first direct method given (the construction if none is) is drawn with the spectra
+    // it blends; the other methods overlay it.
+    let given = args.compare.kinds(&[]);
+    let primary = given.iter().copied().find(|k| !k.is_table()).unwrap_or(MethodKind::Tetra);
+    let kinds: Vec<MethodKind> =
+        std::iter::once(primary).chain(given.into_iter().filter(|k| *k != primary)).collect();
+    let methods = args.compare.methods(&kinds, &colorimeter, &args.base, args.colours.space()?)?;
+    let (primary, others) = methods.split_first().expect("at least one method");
     let mut panels = Vec::new();
     for q in &queries {
-        let c = up.upsample_xyz(q.xyz)?;
-        let vertices = c
-            .vertices()
-            .iter()
-            .map(|v| {
-                let corner = v.corner.map_or(String::new(), |c| format!("{c:?} "));
-                let base = up.base();
-                Line {
-                    label: format!(
-                        "{corner}w={:.3} {} [{}]",
-                        v.weight,
-                        base.name(v.index),
-                        base.source(v.index).name
-                    ),
-                    spectrum: base.spectrum(v.index).clone(),
-                }
-            })
-            .collect();
-        let mut others = Vec::new();
-        for (kind, engine) in engines.iter().filter(|(k, _)| *k != MethodKind::Tetra) {
-            let a = engine.answer(q.xyz)?;
-            others.push(Line { label: format!("{} ({})", kind.name(), a.status), spectrum: a.spectrum });
+        let a = primary.answer_xyz(q.xyz)?;
+        let mut blend = a.blend.clone();
+        blend.sort_by(|x, y| y.weight.total_cmp(&x.weight));
+        let mut vertices: Vec<Line> = match primary.base() {
+            Some(base) => blend
+                .iter()
+                .take(MAX_CONTRIBUTORS)
+                .map(|v| {
+                    let corner = v.corner.map_or(String::new(), |c| format!("{c:?} "));
+                    Line {
+                        label: format!(
+                            "{corner}w={:.3} {} [{}]",
+                            v.weight,
+                            base.name(v.index),
+                            base.source(v.index).name
+                        ),
+                        spectrum: base.spectrum(v.index).clone(),
+                    }
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        if blend.len() > MAX_CONTRIBUTORS {
+            let rest: f64 = blend[MAX_CONTRIBUTORS..].iter().map(|v| v.weight).sum();
+            if let Some(last) = vertices.last_mut() {
+                last.label += &format!(" (+{} more, w={rest:.3})", blend.len() - MAX_CONTRIBUTORS);
+            }
+        }
+        let mut overlays = Vec::new();
+        for m in others {
+            let o = m.answer_xyz(q.xyz)?;
+            overlays
+                .push(Line { label: format!("{} ({})", m.kind(), o.status().name()), spectrum: o.spectrum });
         }
         panels.push(Panel {
             title: format!(
-                "{}: {} ({}), round-trip dE2000 {:.1e}",
+                "{}: {} ({} {}), round-trip dE2000 {:.1e}",
                 q.label,
-                c.status.name(),
-                c.step.name(),
-                c.delta_e2000()
+                a.status().name(),
+                primary.kind(),
+                a.provenance.step_name(),
+                a.delta_e2000()
             ),
             xyz: q.xyz,
             constructed: Line {
-                label: format!("constructed (tetra, {})", c.status.name()),
-                spectrum: c.spectrum,
+                label: format!("constructed ({}, {})", primary.kind(), a.status().name()),
+                spectrum: a.spectrum,
             },
             vertices,
-            others,
+            others: overlays,
         });
     }
-    let xyz_to_srgb = colorimeter.rgb_to_xyz(tetraspec::color::RgbSpace::Srgb).inverse();
+    let xyz_to_srgb = colorimeter.xyz_to_rgb(tetraspec::color::RgbSpace::Srgb);
     style::save(&SpectrumFigure { panels, observer: colorimeter.observer(), xyz_to_srgb }, &args.out)
 }
 

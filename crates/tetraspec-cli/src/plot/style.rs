@@ -171,7 +171,7 @@ pub fn palette(i: usize) -> RGBColor {
 /// clipped, too-bright ones scaled down.
 ///
 /// `xyz_to_srgb` is the matrix of the viewing conditions the colour was computed under
-/// (`Colorimeter::rgb_to_xyz(RgbSpace::Srgb).inverse()`): an sRGB input then shows as itself
+/// (`Colorimeter::xyz_to_rgb(RgbSpace::Srgb)`): an sRGB input then shows as itself
 /// under any illuminant.
 pub fn display_color(xyz: Xyz, xyz_to_srgb: glam::DMat3) -> RGBColor {
     let linear = xyz_to_srgb * xyz.to_vec3();

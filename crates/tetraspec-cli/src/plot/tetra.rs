@@ -8,8 +8,8 @@ use clap::Args as ClapArgs;
 use glam::DVec3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use tetraspec::construct::ConstructionSpace;
 use tetraspec::construct::tetra::Corner;
+use tetraspec::construct::{ConstructionSpace, Search};
 
 use super::style::{self, Figure, OutputArgs, drawing};
 use crate::colours::ColourArgs;
@@ -63,20 +63,20 @@ pub fn run(args: Args) -> Result<()> {
     if queries.len() > MAX_COLOURS {
         bail!("{} colours are too many for one tetra plot (at most {MAX_COLOURS})", queries.len());
     }
-    let up = args.base.upsampler(&args.viewing)?;
+    let up = args.base.upsampler(&colorimeter)?;
     let mut rows = Vec::new();
     for q in &queries {
         let c = up.upsample_xyz(q.xyz)?;
         let p = up.to_construction_space(q.xyz);
         let neighbours: Vec<(Corner, DVec3)> = Corner::ALL
             .into_iter()
-            .zip(up.octant_neighbours(q.xyz))
+            .zip(up.octant_neighbours(q.xyz, Search::Index))
             .filter_map(|(corner, i)| Some((corner, up.base_point(i?))))
             .collect();
-        let vertices: Vec<DVec3> = c.vertices().iter().map(|v| up.base_point(v.index)).collect();
-        let tetra: String = c.vertices().iter().filter_map(|v| v.corner).map(|c| format!("{c:?}")).collect();
-        let answered = (c.status == tetraspec::construct::Status::Mapped)
-            .then(|| up.to_construction_space(c.output_xyz));
+        let vertices: Vec<DVec3> = c.blend().iter().map(|v| up.base_point(v.index)).collect();
+        let tetra: String = c.blend().iter().filter_map(|v| v.corner).map(|c| format!("{c:?}")).collect();
+        let answered =
+            (c.status == tetraspec::methods::Status::Mapped).then(|| up.to_construction_space(c.output_xyz));
         let shown = neighbours.iter().map(|n| n.1).chain(vertices.iter().copied()).chain([p]).chain(answered);
         let (mut lo, mut hi) = (p, p);
         for x in shown {

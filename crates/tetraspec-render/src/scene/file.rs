@@ -11,8 +11,10 @@ use std::sync::Arc;
 
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 use serde::Deserialize;
-use tetraspec::color::hex_to_linear_srgb;
-use tetraspec::methods::RgbToSpectrum;
+use tetraspec::color::{RgbSpace, hex_to_linear_srgb};
+use tetraspec::construct::Upsampler;
+use tetraspec::methods::{Method, MethodKind, Recipe, RgbToSpectrum};
+use tetraspec::tables::{self, Expected};
 use toml::Spanned;
 
 use crate::camera::Camera;
@@ -58,6 +60,7 @@ struct RenderSpec {
     rr_depth: Option<u32>,
     seed: Option<u64>,
     table: Option<String>,
+    method: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -280,13 +283,7 @@ impl Context<'_> {
                 format!("the image may have at most {MAX_PIXELS} pixels"),
             ));
         }
-        let table: Arc<dyn RgbToSpectrum> = match &render.table {
-            Some(t) => Arc::new(
-                tetraspec::grid::Grid::read(&self.resolve(t))
-                    .map_err(|e| self.at(&rspan, "render", "table", e))?,
-            ),
-            None => Arc::new(tetraspec::grid::DEFAULT_SRGB.clone()),
-        };
+        let table = self.reflectance_table(&render, &rspan)?;
 
         let cspan = file.camera.span();
         let cam = file.camera.into_inner();
@@ -565,6 +562,42 @@ impl Context<'_> {
                 Material::Black
             }
         })
+    }
+
+    /// The lookups of RGB reflectances: `[render] table` (a grid or sigmoid table file, made
+    /// for the film's D65 and CIE 1931 and for linear sRGB), or `[render] method` baked in
+    /// memory with the default base, or the default grid.
+    fn reflectance_table(
+        &self,
+        render: &RenderSpec,
+        span: &std::ops::Range<usize>,
+    ) -> Result<Arc<dyn RgbToSpectrum>> {
+        let kind = match &render.method {
+            Some(m) => Some(m.parse::<MethodKind>().map_err(|e| self.at(span, "render", "method", e))?),
+            None => None,
+        };
+        let method: Arc<dyn Method> = match (&render.table, kind) {
+            (Some(t), _) => {
+                let path = self.resolve(t);
+                if let Some(k) = kind.filter(|k| !k.is_table()) {
+                    return Err(self.at(
+                        span,
+                        "render",
+                        "method",
+                        format!("`{k}` makes spectra directly, not from the table `{t}`: drop one of them"),
+                    ));
+                }
+                let expected = Expected { kind, space: Some(RgbSpace::Srgb), base_fingerprint: None };
+                tables::read(&path, crate::film::colorimeter(), &expected)
+                    .map_err(|e| self.at(span, "render", "table", e))?
+                    .into_method()
+            }
+            (None, None | Some(MethodKind::Grid)) => Arc::new(tables::grid::DEFAULT_SRGB.clone()),
+            (None, Some(kind)) => Recipe::new(kind)
+                .build(crate::film::colorimeter(), || Ok(Arc::new(Upsampler::default_d65())))
+                .map_err(|e| self.at(span, "render", "method", e))?,
+        };
+        method.lookup(RgbSpace::Srgb).map_err(|e| self.at(span, "render", "table", e))
     }
 
     fn emission(
@@ -856,19 +889,12 @@ pub fn named_reflectance(name: &str) -> Option<tetraspec::spectrum::Spectrum> {
     }
 }
 
-/// An RGB emission as pbrt-v4 (`RGBIlluminantSpectrum`) and Mitsuba 3 make it:
-/// `scale x upsampled(rgb / scale) x D65`, with `scale = 2 max(rgb)` so that the upsampled
-/// reflectance stays well inside the table's range; D65 at luminance 1.
+/// An RGB emission (linear sRGB) as pbrt-v4 and Mitsuba 3 make it,
+/// [`tetraspec::methods::rgb_emission`]: `s R(rgb / s) D65` with `s = 2 max(rgb)` and D65 at
+/// luminance 1.
 pub fn rgb_emission(rgb: [f32; 3], table: &dyn RgbToSpectrum) -> Spd {
-    let m = rgb.iter().copied().fold(0.0, f32::max);
-    if m <= 0.0 {
-        return Spd::constant(0.0);
-    }
-    let scale = 2.0 * m;
-    let mut r = [0.0; tetraspec::spectrum::SAMPLES];
-    table.spectrum(rgb.map(|v| v / scale), &mut r);
     let d65 = spectral::illuminant("D65").expect("built in");
-    Spd::new(std::array::from_fn(|i| scale * r[i] * d65.values()[i]))
+    Spd::new(tetraspec::methods::rgb_emission(table, rgb, d65.values()))
 }
 
 #[cfg(test)]

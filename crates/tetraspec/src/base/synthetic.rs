@@ -50,7 +50,7 @@ impl SurfaceSpectra {
         let cmf: Vec<DVec3> =
             (0..SAMPLES).map(|i| DVec3::new(xb.values()[i], yb.values()[i], zb.values()[i])).collect();
         // A direction v in Rec.2020 coordinates is the functional v . (M^-1 XYZ) = (M^-T v) . XYZ.
-        let to_xyz_functional = RgbSpace::Rec2020.nominal_rgb_to_xyz().inverse().transpose();
+        let to_xyz_functional = RgbSpace::Rec2020.nominal_xyz_to_rgb().transpose();
         let n = self.directions;
         let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
         let mut out: Vec<(String, Spectrum)> = (0..n)

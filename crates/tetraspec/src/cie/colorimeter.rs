@@ -33,6 +33,10 @@ pub struct Colorimeter {
     observer: Observer,
     weights: [[f64; SAMPLES]; 3],
     white: Xyz,
+    /// Linear RGB to XYZ and back, per space of [`RgbSpace::ALL`] (see module docs): derived
+    /// once here, so that every part of the program converts with the same matrices.
+    to_xyz: [DMat3; RgbSpace::ALL.len()],
+    from_xyz: [DMat3; RgbSpace::ALL.len()],
 }
 
 impl Default for Colorimeter {
@@ -74,7 +78,15 @@ impl Colorimeter {
         }
         let weights = [xb, yb, zb].map(|cmf| std::array::from_fn(|i| spd[i] * cmf.values()[i] / norm));
         let white = Xyz::new(weights[0].iter().sum(), weights[1].iter().sum(), weights[2].iter().sum());
-        Ok(Self { illuminant, observer, weights, white })
+        let to_xyz = RgbSpace::ALL.map(|space| {
+            if space.white_illuminant() == Some(illuminant.name()) {
+                rgb_to_xyz_matrix(space.primaries(), white)
+            } else {
+                bradford(space.white().to_xyz(1.0), white) * space.nominal_rgb_to_xyz()
+            }
+        });
+        let from_xyz = to_xyz.map(|m| m.inverse());
+        Ok(Self { illuminant, observer, weights, white, to_xyz, from_xyz })
     }
 
     /// A fingerprint of the colour weights (illuminant spectrum and observer): equal exactly
@@ -96,6 +108,17 @@ impl Colorimeter {
     /// The colour of the perfect white reflector (Y = 1).
     pub fn white(&self) -> Xyz {
         self.white
+    }
+
+    /// The illuminant scaled to luminance 1 as a radiance: `S / N` with
+    /// `N = sum S ybar / sum ybar`, so that `sum (S / N) ybar / sum ybar = 1`. A reflectance
+    /// `R` lit by it has the radiance `R S / N`, whose colour (integrated with the same `ybar`
+    /// sum as unit) is the reflectance's colour under this colorimeter.
+    pub fn unit_luminance_illuminant(&self) -> Spectrum {
+        let spd = self.illuminant.spd().values();
+        let ybar = self.observer.cmfs()[1].values();
+        let n: f64 = (0..SAMPLES).map(|i| spd[i] * ybar[i]).sum::<f64>() / ybar.iter().sum::<f64>();
+        Spectrum::new(spd.map(|v| v / n))
     }
 
     /// The weights `W_ki` of the linear map from reflectance to XYZ.
@@ -128,11 +151,26 @@ impl Colorimeter {
 
     /// The matrix taking linear RGB of `space` to XYZ under this illuminant (see module docs).
     pub fn rgb_to_xyz(&self, space: RgbSpace) -> DMat3 {
-        if space.white_illuminant() == Some(self.illuminant.name()) {
-            rgb_to_xyz_matrix(space.primaries(), self.white)
-        } else {
-            bradford(space.white().to_xyz(1.0), self.white) * space.nominal_rgb_to_xyz()
-        }
+        self.to_xyz[space.position()]
+    }
+
+    /// The matrix taking XYZ under this illuminant to linear RGB of `space`: the inverse of
+    /// [`Colorimeter::rgb_to_xyz`].
+    ///
+    /// ```
+    /// use tetraspec::cie::Colorimeter;
+    /// use tetraspec::color::RgbSpace;
+    /// let c = Colorimeter::default();
+    /// let rgb = c.xyz_to_rgb(RgbSpace::Srgb) * c.white().to_vec3();
+    /// assert!((rgb - glam::DVec3::ONE).abs().max_element() < 1e-12);
+    /// ```
+    pub fn xyz_to_rgb(&self, space: RgbSpace) -> DMat3 {
+        self.from_xyz[space.position()]
+    }
+
+    /// Linear RGB of `space` for an XYZ colour.
+    pub fn xyz_to_rgb_color(&self, space: RgbSpace, xyz: Xyz) -> [f64; 3] {
+        (self.xyz_to_rgb(space) * xyz.to_vec3()).to_array()
     }
 
     /// The colour of linear RGB `rgb` of `space`.

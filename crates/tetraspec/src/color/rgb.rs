@@ -62,6 +62,11 @@ impl RgbSpace {
     pub const ALL: [RgbSpace; 5] =
         [RgbSpace::Srgb, RgbSpace::DisplayP3, RgbSpace::Rec2020, RgbSpace::AcesCg, RgbSpace::AdobeRgb];
 
+    /// The space's position in [`RgbSpace::ALL`].
+    pub const fn position(self) -> usize {
+        self as usize
+    }
+
     /// The name the command line uses, also accepted by [`FromStr`].
     pub const fn name(self) -> &'static str {
         match self {
@@ -284,7 +289,8 @@ mod tests {
 
     #[test]
     fn names_round_trip() {
-        for space in RgbSpace::ALL {
+        for (i, space) in RgbSpace::ALL.into_iter().enumerate() {
+            assert_eq!(space.position(), i);
             assert_eq!(space.name().parse::<RgbSpace>(), Ok(space));
             assert_eq!(space.name().to_uppercase().parse::<RgbSpace>(), Ok(space));
             assert_eq!(space.to_string(), space.name());

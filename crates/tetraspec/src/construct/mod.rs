@@ -15,7 +15,8 @@
 //!    a tiny linear programme, [`simplex`]). Then, beyond the measured colours, the synthetic
 //!    surface spectra ([`crate::base::SurfaceSpectra`]) join: the octant tetrahedra with empty
 //!    octants filled by the nearest synthetic colour ([`Step::SurfaceTetrahedra`]), the local
-//!    hull over both, and the most local tetrahedron over the whole base ([`Step::GlobalHull`]).
+//!    hull over the nearest of both ([`Step::SurfaceHull`]), and the most local tetrahedron
+//!    over the whole base ([`Step::GlobalHull`]).
 //!    The last step succeeds exactly when P is inside the convex hull of the base colours, so
 //!    every in-hull colour is answered with its exact colour.
 //! 3. **Mapping** ([`Step::MappedToHull`]): a colour outside the hull (with the default base:
@@ -30,35 +31,18 @@
 //! is linear its colour is `sum_j w_j X_j = P`; because base spectra lie in [0, 1], so does the
 //! blend.
 //!
-//! ## Measurements behind the defaults
+//! ## Defaults
 //!
-//! 5-fold cross-validation over the 3964 measured base spectra (`tetraspec eval`, D65,
-//! CIE 1931, Bouguer density {0.7, 2}); full tables in `docs/measurements.md`.
+//! Octants and distances are taken in linear Rec.2020 ([`ConstructionSpace`]), chosen by
+//! 5-fold cross-validation over the measured base spectra, as the chain's order and the
+//! local hull's 64 candidates were; the tables that decided, and what each step answers, are
+//! in `docs/measurements.md` (construction space, fallback chain).
 //!
-//! Construction space (`--construction-space`), median spectral RMSE over three fold seeds and
-//! the share of colours the paper's tetrahedra answer:
+//! ## Speed
 //!
-//! | space | RMSE | paper step |
-//! |---|---|---|
-//! | XYZ (the paper) | 0.0302 | 86.0% |
-//! | CIELAB | 0.0292-0.0299 | 93.2% |
-//! | linear sRGB | 0.0299-0.0300 | 92.8% |
-//! | **linear Rec.2020** (default) | 0.0295 | 90.7% |
-//!
-//! What each step of the chain answers (default setup with surface spectra), with the median
-//! RMSE of its colours:
-//!
-//! | step | share | RMSE |
-//! |---|---|---|
-//! | paper tetrahedra | 90.7% | 0.0290 |
-//! | alternate split | 3.3% | 0.0349 |
-//! | all 70 octant tetrahedra | 1.2% | 0.0263 |
-//! | local hull (64 nearest measured) | 3.1% | 0.0352 |
-//! | surface tetrahedra (beyond the measured hull) | 1.7% | 0.0377 |
-//! | mapped | 0% | |
-//!
-//! Without the chain 9.3% of real colours are mapped, at RMSE 0.0396 and with a colour error;
-//! without the surface spectra 1.3% are.
+//! The octant search ([`index`]) walks a k-d tree; [`Upsampler::prepare`] builds candidate
+//! cells that make it two to three times as fast, which pays only over long batches (hundreds
+//! of thousands of colours), so it is never done implicitly.
 
 pub mod index;
 mod packed;
@@ -68,8 +52,10 @@ mod space;
 pub mod tetra;
 
 use result::Blend;
-pub use result::{Construction, Status, Step, Vertex};
+pub use result::{Construction, Step};
 pub use space::ConstructionSpace;
+
+use std::sync::Arc;
 
 use glam::DVec3;
 
@@ -77,6 +63,7 @@ use crate::base::{BaseSet, Bouguer, SourceKind, SurfaceSpectra};
 use crate::cie::Colorimeter;
 use crate::color::{RgbSpace, Xyz};
 use crate::error::{Error, Result};
+use crate::methods::{Answer, Contribution, DirectRgb, Method, MethodKind, Provenance, RgbToSpectrum};
 use crate::random::SplitMix64;
 use index::OctantIndex;
 use packed::PackedSpectra;
@@ -110,8 +97,9 @@ impl Default for Options {
 /// exact to rounding.
 ///
 /// ```
-/// use tetraspec::construct::{Status, Upsampler};
+/// use tetraspec::construct::Upsampler;
 /// use tetraspec::color::RgbSpace;
+/// use tetraspec::methods::Status;
 ///
 /// let up = Upsampler::default_d65();
 /// let c = up.upsample_rgb(RgbSpace::Srgb, [0.5, 0.2, 0.1]).unwrap();
@@ -129,9 +117,11 @@ pub struct Upsampler {
     map: SpaceMap,
     xyz: Vec<DVec3>,
     points: Vec<DVec3>,
-    /// Measured (and Bouguer) spectra first, synthetic ones second: an octant takes its corner
-    /// from the first tier that has a point in it.
-    tiers: Vec<Tier>,
+    /// The measured (and Bouguer) spectra, if any.
+    measured: Option<Tier>,
+    /// The synthetic surface spectra, if any: an octant takes its corner from the measured
+    /// tier when that has a point in it, from this one otherwise.
+    surface: Option<Tier>,
     /// Base colours whose hull is the whole base's hull (see `find_hull_candidates`), found on
     /// the first colour that needs mapping.
     hull_candidates: std::sync::OnceLock<Vec<usize>>,
@@ -156,12 +146,9 @@ impl Upsampler {
         check_spans_volume(&xyz)?;
         let points: Vec<DVec3> = xyz.iter().map(|&p| map.apply(p)).collect();
         let synthetic = |i: &usize| base.source(*i).kind == SourceKind::Synthetic;
-        let (surface, real): (Vec<usize>, Vec<usize>) = (0..base.len()).partition(synthetic);
-        let tiers = [real, surface]
-            .into_iter()
-            .filter(|ids| !ids.is_empty())
-            .map(|ids| Tier::new(ids, &points, &xyz))
-            .collect();
+        let (surface, measured): (Vec<usize>, Vec<usize>) = (0..base.len()).partition(synthetic);
+        let tier = |ids: Vec<usize>| (!ids.is_empty()).then(|| Tier::new(ids, &points, &xyz));
+        let (measured, surface) = (tier(measured), tier(surface));
         let centroid = xyz.iter().sum::<DVec3>() / xyz.len() as f64;
         let mut up = Upsampler {
             colorimeter,
@@ -171,7 +158,8 @@ impl Upsampler {
             map,
             xyz,
             points,
-            tiers,
+            measured,
+            surface,
             hull_candidates: Default::default(),
             neutral_range: None,
             centroid,
@@ -194,11 +182,27 @@ impl Upsampler {
         Self::new(base, colorimeter, Options::default())
     }
 
-    /// Builds the spatial index's candidate cells now (a few hundred milliseconds) instead of
-    /// after its first [`index::CELLS_AFTER`] queries; see [`index`]. Results are the same
-    /// either way; only their speed changes.
+    /// Builds the spatial index's candidate cells (a few hundred milliseconds on two cores;
+    /// see [`index`]), which make later queries faster. Results are the same either way; it
+    /// pays for batches of several hundred thousand colours.
     pub fn prepare(&self) {
-        self.tiers.iter().for_each(|t| t.index.prepare());
+        self.tiers().for_each(|t| t.index.prepare());
+    }
+
+    /// The tier whose points fill octants first: the measured one, or the surface one when the
+    /// base has no measured spectra.
+    fn primary(&self) -> &Tier {
+        self.measured.as_ref().or(self.surface.as_ref()).expect("the base set is not empty")
+    }
+
+    /// The surface tier when there is also a measured one: the points that fill the octants the
+    /// primary tier leaves empty.
+    fn secondary(&self) -> Option<&Tier> {
+        self.measured.as_ref().and(self.surface.as_ref())
+    }
+
+    fn tiers(&self) -> impl Iterator<Item = &Tier> {
+        self.measured.iter().chain(&self.surface)
     }
 
     /// The base set.
@@ -233,26 +237,21 @@ impl Upsampler {
 
     /// The base spectrum each octant around `xyz` contributes, in corner order A..H: the nearest
     /// measured (or Bouguer) one, or the nearest synthetic one where the octant has none.
-    pub fn octant_neighbours(&self, xyz: Xyz) -> [Option<usize>; 8] {
-        self.corner_neighbours(xyz, false)
-    }
-
-    /// As [`Upsampler::octant_neighbours`], found by scanning every base colour: the reference
-    /// for tests.
-    pub fn octant_neighbours_by_scan(&self, xyz: Xyz) -> [Option<usize>; 8] {
-        self.corner_neighbours(xyz, true)
-    }
-
-    fn corner_neighbours(&self, xyz: Xyz, scan: bool) -> [Option<usize>; 8] {
+    pub fn octant_neighbours(&self, xyz: Xyz, search: Search) -> [Option<usize>; 8] {
         let q = self.map.apply(xyz.to_vec3());
-        let octants = self.fill_from_surface(self.tier_octants(0, q, scan), q, scan);
+        let octants = self.fill_from_surface(self.tier_octants(self.primary(), q, search), q, search);
         Corner::ALL.map(|c| octants[c.octant()].map(|f| f.index))
     }
 
     /// `found` with its empty octants filled from the synthetic tier, when there is one.
-    fn fill_from_surface(&self, mut found: [Option<Found>; 8], q: DVec3, scan: bool) -> [Option<Found>; 8] {
-        if self.tiers.len() > 1 && found.iter().any(Option::is_none) {
-            for (f, s) in found.iter_mut().zip(self.tier_octants(1, q, scan)) {
+    fn fill_from_surface(
+        &self,
+        mut found: [Option<Found>; 8],
+        q: DVec3,
+        search: Search,
+    ) -> [Option<Found>; 8] {
+        if let Some(surface) = self.secondary().filter(|_| found.iter().any(Option::is_none)) {
+            for (f, s) in found.iter_mut().zip(self.tier_octants(surface, q, search)) {
                 if f.is_none() {
                     *f = s;
                 }
@@ -261,14 +260,16 @@ impl Upsampler {
         found
     }
 
-    /// The nearest point of tier `t` in each octant, by octant code.
-    fn tier_octants(&self, t: usize, q: DVec3, scan: bool) -> [Option<Found>; 8] {
-        let tier = &self.tiers[t];
-        if scan {
-            let hits = index::octant_nearest_brute_force(&tier.points, q);
-            hits.map(|h| h.map(|h| self.found(tier.ids[h.index as usize])))
-        } else {
-            tier.index.octant_nearest_positions(q).map(|h| h.map(|h| tier.by_position[h.index as usize]))
+    /// The nearest point of `tier` in each octant, by octant code.
+    fn tier_octants(&self, tier: &Tier, q: DVec3, search: Search) -> [Option<Found>; 8] {
+        match search {
+            Search::Scan => {
+                let hits = index::octant_nearest_brute_force(&tier.points, q);
+                hits.map(|h| h.map(|h| self.found(tier.ids[h.index as usize])))
+            }
+            Search::Index => {
+                tier.index.octant_nearest_positions(q).map(|h| h.map(|h| tier.by_position[h.index as usize]))
+            }
         }
     }
 
@@ -279,27 +280,22 @@ impl Upsampler {
     /// The reflectance for linear RGB of `space`; components outside [0, 1] are colours outside
     /// the space's gamut and take the same path as any colour.
     pub fn upsample_rgb(&self, space: RgbSpace, rgb: [f64; 3]) -> Result<Construction> {
-        if rgb.iter().any(|v| !v.is_finite()) {
-            return Err(Error::InvalidColor(format!("RGB {rgb:?} has a non-finite component")));
-        }
+        crate::methods::check_finite_rgb(rgb)?;
         self.upsample_xyz(self.colorimeter.rgb_to_xyz_color(space, rgb))
     }
 
     /// The reflectance for an XYZ colour under the upsampler's illuminant (white Y = 1).
     pub fn upsample_xyz(&self, xyz: Xyz) -> Result<Construction> {
-        let p = finite(xyz)?;
-        let q = self.map.apply(p);
-        let (step, blend) = self.find_blend(p, q, false);
-        Ok(self.finish(xyz, step, blend))
+        self.upsample_xyz_with(xyz, Search::Index)
     }
 
-    /// As [`Upsampler::upsample_xyz`], but the octant neighbours are found by scanning every
-    /// base colour instead of the k-d tree: the reference that tests and benchmarks compare
-    /// against. Same results, linear time.
-    pub fn upsample_xyz_by_scan(&self, xyz: Xyz) -> Result<Construction> {
+    /// As [`Upsampler::upsample_xyz`], with the octant neighbours found by `search`:
+    /// [`Search::Scan`] is the reference that tests and benchmarks compare the index against
+    /// (same results, linear time).
+    pub fn upsample_xyz_with(&self, xyz: Xyz, search: Search) -> Result<Construction> {
         let p = finite(xyz)?;
         let q = self.map.apply(p);
-        let (step, blend) = self.find_blend(p, q, true);
+        let (step, blend) = self.find_blend(p, q, search);
         Ok(self.finish(xyz, step, blend))
     }
 
@@ -314,8 +310,8 @@ impl Upsampler {
         out
     }
 
-    fn find_blend(&self, p: DVec3, q: DVec3, scan: bool) -> (Step, Blend) {
-        let measured = self.tier_octants(0, q, scan);
+    fn find_blend(&self, p: DVec3, q: DVec3, search: Search) -> (Step, Blend) {
+        let measured = self.tier_octants(self.primary(), q, search);
         let primary = &measured;
         if let Some(blend) = self.smallest_containing(p, primary, &PAPER_TETRAHEDRA) {
             return (Step::PaperTetrahedra, blend);
@@ -329,21 +325,21 @@ impl Upsampler {
         if let Some(blend) = self.smallest_containing(p, primary, &ALL_OCTANT_TETRAHEDRA) {
             return (Step::OctantTetrahedra, blend);
         }
-        if let Some(blend) = self.local_hull(p, q, &self.tiers[..1]) {
+        if let Some(blend) = self.local_hull(p, q, &[self.primary()]) {
             return (Step::LocalHull, blend);
         }
-        if self.tiers.len() > 1 {
+        if let Some(surface) = self.secondary() {
             // Beyond the measured spectra: empty octants take the nearest synthetic point. With
             // no octant empty the corners are the measured ones, already tried above.
-            let filled = self.fill_from_surface(measured, q, scan);
+            let filled = self.fill_from_surface(measured, q, search);
             let tetrahedra = [&PAPER_TETRAHEDRA[..], &ALTERNATE_TETRAHEDRA[..], &ALL_OCTANT_TETRAHEDRA[..]];
             for tets in tetrahedra.into_iter().filter(|_| filled != measured) {
                 if let Some(blend) = self.smallest_containing(p, &filled, tets) {
                     return (Step::SurfaceTetrahedra, blend);
                 }
             }
-            if let Some(blend) = self.local_hull(p, q, &self.tiers) {
-                return (Step::LocalHull, blend);
+            if let Some(blend) = self.local_hull(p, q, &[self.primary(), surface]) {
+                return (Step::SurfaceHull, blend);
             }
         }
         let all: Vec<usize> = (0..self.xyz.len()).collect();
@@ -355,7 +351,7 @@ impl Upsampler {
     }
 
     /// The most local containing tetrahedron among the nearest points of `tiers`.
-    fn local_hull(&self, p: DVec3, q: DVec3, tiers: &[Tier]) -> Option<Blend> {
+    fn local_hull(&self, p: DVec3, q: DVec3, tiers: &[&Tier]) -> Option<Blend> {
         let near: Vec<(usize, f64)> = tiers
             .iter()
             .flat_map(|t| {
@@ -399,7 +395,7 @@ impl Upsampler {
                 .zip(w)
                 .filter(|&(_, w)| w > 0.0)
                 .filter_map(|(&k, weight)| {
-                    octants[k.octant()].map(|f| Vertex { index: f.index, weight, corner: Some(k) })
+                    octants[k.octant()].map(|f| Contribution { index: f.index, weight, corner: Some(k) })
                 })
                 .collect(),
         )
@@ -412,7 +408,7 @@ impl Upsampler {
         Some(
             sol.terms
                 .iter()
-                .map(|&(j, w)| Vertex { index: candidates[j], weight: w, corner: None })
+                .map(|&(j, w)| Contribution { index: candidates[j], weight: w, corner: None })
                 .collect::<Blend>()
                 .normalised(),
         )
@@ -423,14 +419,13 @@ impl Upsampler {
     /// octant tetrahedra of the surface tier, a cheap sufficient test). Mapping solves its
     /// linear programme over these only, several times faster than over every colour.
     fn find_hull_candidates(&self) -> Vec<usize> {
-        if self.tiers.len() < 2 {
+        let Some(surface) = self.secondary() else {
             return (0..self.xyz.len()).collect();
-        }
-        let surface = &self.tiers[1];
+        };
         let mut ids = surface.ids.clone();
-        for &i in &self.tiers[0].ids {
+        for &i in &self.primary().ids {
             let q = self.points[i];
-            let octants = self.tier_octants(1, q, false);
+            let octants = self.tier_octants(surface, q, Search::Index);
             let inside = [&PAPER_TETRAHEDRA[..], &ALTERNATE_TETRAHEDRA[..], &ALL_OCTANT_TETRAHEDRA[..]]
                 .iter()
                 .any(|tets| self.smallest_containing(self.xyz[i], &octants, tets).is_some());
@@ -482,7 +477,7 @@ impl Upsampler {
                 .terms
                 .iter()
                 .filter(|t| t.0 != t_col)
-                .map(|&(j, w)| Vertex { index: ids[j], weight: w, corner: None })
+                .map(|&(j, w)| Contribution { index: ids[j], weight: w, corner: None })
                 .collect::<Blend>()
                 .normalised(),
             // The anchor is inside the hull by construction; should rounding ever say otherwise,
@@ -494,8 +489,54 @@ impl Upsampler {
                         self.points[a].distance_squared(q).total_cmp(&self.points[b].distance_squared(q))
                     })
                     .expect("the base set is not empty");
-                [Vertex { index: i, weight: 1.0, corner: None }].into_iter().collect()
+                [Contribution { index: i, weight: 1.0, corner: None }].into_iter().collect()
             }
+        }
+    }
+}
+
+impl Method for Upsampler {
+    fn kind(&self) -> MethodKind {
+        MethodKind::Tetra
+    }
+
+    fn colorimeter(&self) -> &Colorimeter {
+        &self.colorimeter
+    }
+
+    fn base(&self) -> Option<&BaseSet> {
+        Some(&self.base)
+    }
+
+    fn answer_xyz(&self, xyz: Xyz) -> Result<Answer> {
+        self.upsample_xyz(xyz).map(Answer::from)
+    }
+
+    fn lookup(self: Arc<Self>, space: RgbSpace) -> Result<Arc<dyn RgbToSpectrum>> {
+        Ok(Arc::new(DirectRgb::new(self, space)))
+    }
+
+    fn prepare(&self, queries: usize) {
+        if queries >= PREPARE_PAYS_AFTER {
+            Upsampler::prepare(self);
+        }
+    }
+}
+
+/// The batch size from which [`Upsampler::prepare`] pays for itself: building the candidate
+/// cells costs about as much as the time they save over this many queries (measured on two
+/// cores with the default base; `docs/measurements.md`).
+pub const PREPARE_PAYS_AFTER: usize = 1_000_000;
+
+impl From<Construction> for Answer {
+    fn from(c: Construction) -> Self {
+        Answer {
+            provenance: Provenance::Tetra(c.step),
+            blend: c.blend().to_vec(),
+            input_xyz: c.input_xyz,
+            output_xyz: c.output_xyz,
+            white: c.white,
+            spectrum: c.spectrum,
         }
     }
 }
@@ -505,7 +546,7 @@ impl Upsampler {
 /// with uniformly distributed (Dirichlet(1)) weights. Deterministic for a seed; for tests and
 /// benchmarks.
 pub fn random_in_hull_colours(up: &Upsampler, n: usize, seed: u64) -> Vec<Xyz> {
-    let ids = &up.tiers[0].ids;
+    let ids = &up.primary().ids;
     let mut rng = SplitMix64::new(seed);
     (0..n)
         .map(|_| {
@@ -515,6 +556,15 @@ pub fn random_in_hull_colours(up: &Upsampler, n: usize, seed: u64) -> Vec<Xyz> {
             Xyz::from(p)
         })
         .collect()
+}
+
+/// How the octant neighbours are found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Search {
+    /// Through the spatial index ([`index`]): what every query uses.
+    Index,
+    /// By scanning every base colour: the reference for tests and benchmarks.
+    Scan,
 }
 
 /// A base colour an octant search found.

@@ -8,8 +8,8 @@
 //! colours, the spectra it reports and the blends agree exactly and the colour round trip stays
 //! exact to rounding.
 
-use super::Vertex;
 use crate::base::BaseSet;
+use crate::methods::Contribution;
 use crate::spectrum::SAMPLES;
 
 /// The spectra of a base set at single precision, for blending.
@@ -28,7 +28,7 @@ impl PackedSpectra {
     /// `out = sum_j w_j R_j` over `blend`, in double precision, clamped to [0, 1] (the weights
     /// sum to 1 only to rounding; the clamp absorbs the last ulp).
     #[inline]
-    pub(super) fn blend_into(&self, blend: &[Vertex], out: &mut [f64; SAMPLES]) {
+    pub(super) fn blend_into(&self, blend: &[Contribution], out: &mut [f64; SAMPLES]) {
         // The spectra are rarely in cache: ask for all their lines at once, so that the misses
         // overlap instead of coming one spectrum after the other.
         for v in blend {
@@ -64,7 +64,7 @@ mod tests {
     use super::*;
     use crate::spectrum::Spectrum;
 
-    fn blend(packed: &PackedSpectra, blend: &[Vertex]) -> Spectrum {
+    fn blend(packed: &PackedSpectra, blend: &[Contribution]) -> Spectrum {
         let mut out = Spectrum::constant(0.5);
         packed.blend_into(blend, out.values_mut());
         out
@@ -76,10 +76,10 @@ mod tests {
         base.round_to_single_precision();
         let packed = PackedSpectra::new(&base);
         for i in [0, 1, 500, base.len() - 1] {
-            let one = Vertex { index: i, weight: 1.0, corner: None };
+            let one = Contribution { index: i, weight: 1.0, corner: None };
             assert_eq!(blend(&packed, &[one]), *base.spectrum(i));
         }
-        let half = |index| Vertex { index, weight: 0.5, corner: None };
+        let half = |index| Contribution { index, weight: 0.5, corner: None };
         let mixed = blend(&packed, &[half(3), half(7)]);
         let expected = Spectrum::blend([(0.5, base.spectrum(3)), (0.5, base.spectrum(7))]);
         assert_eq!(mixed, expected);

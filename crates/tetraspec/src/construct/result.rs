@@ -4,31 +4,8 @@ use serde::Serialize;
 
 use super::tetra::Corner;
 use crate::color::{Lab, Xyz, delta_e2000};
+use crate::methods::{Contribution, Status};
 use crate::spectrum::Spectrum;
-
-/// How a colour was answered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Status {
-    /// One of the paper's five tetrahedra of octant neighbours contains the colour: exact colour.
-    Exact,
-    /// A later step of the fallback chain answered: exact colour all the same.
-    Fallback,
-    /// The colour lies outside the hull of the base colours and was moved onto it (see
-    /// [`Step::MappedToHull`]); the result's `delta_e2000` says how far.
-    Mapped,
-}
-
-impl Status {
-    /// `exact`, `fallback` or `mapped`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Exact => "exact",
-            Status::Fallback => "fallback",
-            Status::Mapped => "mapped",
-        }
-    }
-}
 
 /// The step of the construction chain that produced a result, in the order they are tried.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -40,32 +17,24 @@ pub enum Step {
     AlternateSplit,
     /// The smallest of all 70 tetrahedra of the octant points that contains P.
     OctantTetrahedra,
-    /// The most local tetrahedron (least distance-weighted) among the nearest base points:
-    /// measured ones first, then measured and synthetic together.
+    /// The most local tetrahedron (least distance-weighted) among the nearest measured (and
+    /// Bouguer) base points.
     LocalHull,
     /// Beyond the measured spectra: the octant tetrahedra (the paper's split, the other one, all
     /// 70) with empty octants filled by the nearest synthetic surface spectrum.
     SurfaceTetrahedra,
-    /// The same over the whole base set.
+    /// The most local tetrahedron among the nearest measured and the nearest synthetic surface
+    /// points together.
+    SurfaceHull,
+    /// The most local tetrahedron over the whole base set.
     GlobalHull,
     /// Outside the hull: moved toward the neutral axis at constant luminance onto the hull.
     MappedToHull,
 }
 
 impl Step {
-    /// All steps in chain order.
-    pub const ALL: [Step; 7] = [
-        Step::PaperTetrahedra,
-        Step::AlternateSplit,
-        Step::OctantTetrahedra,
-        Step::LocalHull,
-        Step::SurfaceTetrahedra,
-        Step::GlobalHull,
-        Step::MappedToHull,
-    ];
-
     /// The status a result of this step has.
-    pub fn status(self) -> Status {
+    pub const fn status(self) -> Status {
         match self {
             Step::PaperTetrahedra => Status::Exact,
             Step::MappedToHull => Status::Mapped,
@@ -74,40 +43,30 @@ impl Step {
     }
 
     /// The step's name as printed (`paper-tetrahedra`, ...).
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Step::PaperTetrahedra => "paper-tetrahedra",
             Step::AlternateSplit => "alternate-split",
             Step::OctantTetrahedra => "octant-tetrahedra",
             Step::LocalHull => "local-hull",
             Step::SurfaceTetrahedra => "surface-tetrahedra",
+            Step::SurfaceHull => "surface-hull",
             Step::GlobalHull => "global-hull",
             Step::MappedToHull => "mapped-to-hull",
         }
     }
 }
 
-/// One base spectrum of a blend.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Vertex {
-    /// Index in the upsampler's base set.
-    pub index: usize,
-    /// Its weight (all weights are at least 0 and sum to 1).
-    pub weight: f64,
-    /// The octant corner it filled, when it came from the octant search.
-    pub corner: Option<Corner>,
-}
-
 /// The base spectra of a blend: one to four vertices, held inline (a query allocates nothing).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Blend {
-    vertices: [Vertex; 4],
+    vertices: [Contribution; 4],
     count: usize,
 }
 
 impl Blend {
     /// The vertices.
-    pub(crate) fn as_slice(&self) -> &[Vertex] {
+    pub(crate) fn as_slice(&self) -> &[Contribution] {
         &self.vertices[..self.count]
     }
 
@@ -120,11 +79,12 @@ impl Blend {
     }
 }
 
-impl FromIterator<Vertex> for Blend {
+impl FromIterator<Contribution> for Blend {
     /// Collects at most four vertices: a tetrahedron has four corners, and a linear programme
     /// with four equality constraints (colour and weight sum) at most four basic variables.
-    fn from_iter<I: IntoIterator<Item = Vertex>>(iter: I) -> Self {
-        let mut blend = Blend { vertices: [Vertex { index: 0, weight: 0.0, corner: None }; 4], count: 0 };
+    fn from_iter<I: IntoIterator<Item = Contribution>>(iter: I) -> Self {
+        let mut blend =
+            Blend { vertices: [Contribution { index: 0, weight: 0.0, corner: None }; 4], count: 0 };
         for v in iter {
             blend.vertices[blend.count] = v;
             blend.count += 1;
@@ -174,7 +134,7 @@ impl Construction {
     }
 
     /// The base spectra blended (one to four), with their weights.
-    pub fn vertices(&self) -> &[Vertex] {
+    pub fn blend(&self) -> &[Contribution] {
         self.blend.as_slice()
     }
 }

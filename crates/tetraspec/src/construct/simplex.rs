@@ -36,8 +36,6 @@ const MAX_PIVOTS: usize = 5000;
 pub struct Solution {
     /// `(column, weight)` for each non-zero weight.
     pub terms: Vec<(usize, f64)>,
-    /// The objective value.
-    pub objective: f64,
 }
 
 /// Why no solution came back.
@@ -118,8 +116,7 @@ pub fn solve(columns: &[[f64; ROWS]], costs: &[f64], b: [f64; ROWS]) -> Result<S
         return Err(LpFailure::Infeasible);
     }
     terms.sort_by_key(|t| t.0);
-    let objective = terms.iter().map(|&(j, w)| costs[j] * w).sum();
-    Ok(Solution { terms, objective })
+    Ok(Solution { terms })
 }
 
 fn run(

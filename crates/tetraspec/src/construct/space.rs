@@ -72,7 +72,7 @@ impl SpaceMap {
         match space {
             ConstructionSpace::Xyz => SpaceMap::Xyz,
             ConstructionSpace::Lab => SpaceMap::Lab(colorimeter.white()),
-            ConstructionSpace::LinearRgb(s) => SpaceMap::Linear(colorimeter.rgb_to_xyz(s).inverse()),
+            ConstructionSpace::LinearRgb(s) => SpaceMap::Linear(colorimeter.xyz_to_rgb(s)),
         }
     }
 

@@ -18,7 +18,7 @@
 //! within the tolerance below zero are set to zero and the rest rescaled to sum 1, which moves
 //! the colour by at most the tolerance times the tetrahedron's size.
 
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 
 /// A corner of the octant cube.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -61,7 +61,8 @@ impl Corner {
     }
 
     /// The signs of the corner, `[x, y, z]`, `true` for `+`.
-    pub const fn signs(self) -> [bool; 3] {
+    #[cfg(test)]
+    const fn signs(self) -> [bool; 3] {
         let o = self.octant();
         [o & 1 == 1, o & 2 == 2, o & 4 == 4]
     }
@@ -82,7 +83,8 @@ pub const INSIDE_TOLERANCE: f64 = 1e-10;
 
 /// Barycentric weights of `p` in the tetrahedron `v`, or `None` when the tetrahedron is flat
 /// (volume below `1e-14` of its edge length cubed) or `p` lies outside it.
-pub fn barycentric(v: [DVec3; 4], p: DVec3) -> Option<[f64; 4]> {
+#[cfg(test)]
+fn barycentric(v: [DVec3; 4], p: DVec3) -> Option<[f64; 4]> {
     locate(v, p).map(|l| l.weights())
 }
 
@@ -95,8 +97,8 @@ pub struct Location {
     scaled: [f64; 4],
 }
 
-/// `p` in the tetrahedron `v`, or `None` when the tetrahedron is flat or `p` lies outside it
-/// (see [`barycentric`]).
+/// `p` in the tetrahedron `v`, or `None` when the tetrahedron is flat (volume below `1e-14`
+/// of its edge length cubed) or `p` lies outside it.
 #[inline]
 pub fn locate(v: [DVec3; 4], p: DVec3) -> Option<Location> {
     let (a, b, c) = (v[1] - v[0], v[2] - v[0], v[3] - v[0]);
@@ -138,8 +140,9 @@ impl Location {
 }
 
 /// The volume of the tetrahedron `v`.
-pub fn volume(v: [DVec3; 4]) -> f64 {
-    DMat3::from_cols(v[1] - v[0], v[2] - v[0], v[3] - v[0]).determinant().abs() / 6.0
+#[cfg(test)]
+fn volume(v: [DVec3; 4]) -> f64 {
+    glam::DMat3::from_cols(v[1] - v[0], v[2] - v[0], v[3] - v[0]).determinant().abs() / 6.0
 }
 
 #[cfg(test)]

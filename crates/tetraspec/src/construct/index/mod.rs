@@ -9,12 +9,12 @@
 //! find a nearer point in it. Octant `o` has bit 0 set for `x >= P.x`, bit 1 for `y >= P.y`,
 //! bit 2 for `z >= P.z` (the paper's `+` is "coordinate at least P's").
 //!
-//! After [`CELLS_AFTER`] octant queries (or on [`OctantIndex::prepare`]) the index also builds
-//! candidate cells (module `cells`): a partition of the points' box whose cells list every point that
-//! can answer a query inside them, nearest the cell first. A query then scans one short list
-//! instead of walking the tree, two to three times as fast; the cells take about 0.4 s to
-//! build for the default base (16 MB), which only pays over thousands of queries. Both give
-//! the same answers as a scan of every point (tested against brute force, also on cell
+//! On [`OctantIndex::prepare`] the index also builds candidate cells (module `cells`): a
+//! partition of the points' box whose cells list every point that can answer a query inside
+//! them, nearest the cell first. A query then scans one short list instead of walking the
+//! tree, two to three times as fast; the cells take about 0.4 s to build on two cores for the
+//! default base (16 MB), which pays only over long batches, so no query builds them. Both
+//! give the same answers as a scan of every point (tested against brute force, also on cell
 //! borders).
 //!
 //! The index keeps its points in its own (tree) order; [`OctantIndex::octant_nearest_positions`]
@@ -80,29 +80,10 @@ pub struct OctantIndex {
     /// The original index of the point at each position.
     order: Vec<u32>,
     seeds: Option<SeedGrid>,
-    cells: LazyCells,
-}
-
-/// The candidate cells, built once the index has answered [`CELLS_AFTER`] queries: they take
-/// a few hundred milliseconds to build, which only pays over many queries.
-#[derive(Debug, Default)]
-struct LazyCells {
+    /// The candidate cells, once [`OctantIndex::prepare`] built them (`None` inside for an
+    /// index too small to need them).
     cells: std::sync::OnceLock<Option<CandidateCells>>,
-    queries: std::sync::atomic::AtomicUsize,
 }
-
-impl Clone for LazyCells {
-    fn clone(&self) -> Self {
-        LazyCells {
-            cells: self.cells.clone(),
-            queries: self.queries.load(std::sync::atomic::Ordering::Relaxed).into(),
-        }
-    }
-}
-
-/// Octant queries an index answers with the k-d tree alone before it builds its candidate
-/// cells.
-pub const CELLS_AFTER: usize = 4096;
 
 /// Starting bounds for octant queries: a regular grid of cells over the points' bounding box,
 /// each holding, per octant, a point that lies in that octant of *every* point of the cell (the
@@ -145,7 +126,7 @@ impl OctantIndex {
             points: sorted,
             order,
             seeds: None,
-            cells: LazyCells::default(),
+            cells: std::sync::OnceLock::new(),
         };
         if index.len() > 4 * LEAF_SIZE {
             index.seeds = Some(index.seed_grid());
@@ -201,7 +182,7 @@ impl OctantIndex {
     /// position back. A caller that keeps per-point data in position order reads it without
     /// that extra indirection.
     pub fn octant_nearest_positions(&self, p: DVec3) -> [Option<OctantHit>; 8] {
-        if let Some(scan) = self.cells().and_then(|c| c.scan(&self.points, p)) {
+        if let Some(scan) = self.cells.get().and_then(Option::as_ref).and_then(|c| c.scan(&self.points, p)) {
             if scan.tree == 0 {
                 return hits(&scan.best, &scan.point);
             }
@@ -215,23 +196,10 @@ impl OctantIndex {
         self.order[position as usize]
     }
 
-    /// The candidate cells, once built; the query that reaches [`CELLS_AFTER`] builds them
-    /// (other threads go on with the tree meanwhile).
-    fn cells(&self) -> Option<&CandidateCells> {
-        if let Some(cells) = self.cells.cells.get() {
-            return cells.as_ref();
-        }
-        let n = self.cells.queries.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        if n == CELLS_AFTER {
-            self.prepare();
-        }
-        None
-    }
-
-    /// Builds the candidate cells now, if they are not built yet, rather than after
-    /// [`CELLS_AFTER`] queries: for benchmarks, and for callers that know a long batch follows.
+    /// Builds the candidate cells, if they are not built yet: for callers that know a long
+    /// batch follows (and benchmarks). Other threads go on with the tree meanwhile.
     pub fn prepare(&self) {
-        self.cells.cells.get_or_init(|| {
+        self.cells.get_or_init(|| {
             (self.len() > 4 * LEAF_SIZE).then(|| CandidateCells::build(&self.points, self.bounds))
         });
     }
@@ -475,7 +443,7 @@ mod tests {
             let index = OctantIndex::new(points.clone());
             if prepared {
                 index.prepare();
-                assert!(index.cells().is_some());
+                assert!(index.cells.get().is_some_and(Option::is_some));
             }
             let mut rng = rand_pcg::Pcg64::seed_from_u64(2);
             for _ in 0..10_000 {
@@ -490,14 +458,15 @@ mod tests {
     }
 
     #[test]
-    fn cells_are_built_after_enough_queries() {
+    fn queries_never_build_the_cells() {
         let points = random_points(2000, 6);
         let index = OctantIndex::new(points.clone());
-        for k in 0..=CELLS_AFTER {
-            assert!(index.cells.cells.get().is_none(), "built after {k} queries");
+        for k in 0..10_000 {
             index.octant_nearest(points[k % points.len()] * 0.99);
         }
-        assert!(index.cells().is_some());
+        assert!(index.cells.get().is_none());
+        index.prepare();
+        assert!(index.cells.get().is_some_and(Option::is_some));
     }
 
     #[test]

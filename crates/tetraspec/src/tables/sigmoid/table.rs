@@ -88,6 +88,7 @@ const MIN_BRIGHTNESS: f32 = 1e-30;
 /// edges of the cube).
 #[derive(Clone)]
 pub struct SigmoidTable {
+    colorimeter: Colorimeter,
     space: RgbSpace,
     res: usize,
     scale: Vec<f32>,
@@ -177,13 +178,19 @@ impl SigmoidTable {
                 coeffs[o..o + 3].copy_from_slice(c);
             }
         }
-        Ok(SigmoidTable { space, res, scale, coeffs })
+        Ok(SigmoidTable { colorimeter: colorimeter.clone(), space, res, scale, coeffs })
     }
 
-    /// A table from its parts, as read from a file: `scale` must have `res >= 2` strictly
-    /// increasing finite entries from 0 to 1, and `coeffs` the `9 res^3` finite node
-    /// coefficients in the layout of the module docs.
-    pub fn from_parts(space: RgbSpace, res: usize, scale: Vec<f32>, coeffs: Vec<f32>) -> Result<Self> {
+    /// A table from its parts, as read from a file made for `colorimeter`: `scale` must have
+    /// `res >= 2` strictly increasing finite entries from 0 to 1, and `coeffs` the `9 res^3`
+    /// finite node coefficients in the layout of the module docs.
+    pub fn from_parts(
+        colorimeter: &Colorimeter,
+        space: RgbSpace,
+        res: usize,
+        scale: Vec<f32>,
+        coeffs: Vec<f32>,
+    ) -> Result<Self> {
         let bad = |m: String| Err(Error::InvalidParameter(format!("sigmoid table: {m}")));
         let Some(count) = float_count(res).filter(|_| res >= 2) else {
             return bad(format!("resolution {res} is out of range"));
@@ -204,7 +211,12 @@ impl SigmoidTable {
         if let Some(i) = coeffs.iter().position(|v| !v.is_finite()) {
             return bad(format!("coefficient {i} is not finite"));
         }
-        Ok(SigmoidTable { space, res, scale, coeffs })
+        Ok(SigmoidTable { colorimeter: colorimeter.clone(), space, res, scale, coeffs })
+    }
+
+    /// The illuminant and observer the table was fitted for.
+    pub fn colorimeter(&self) -> &Colorimeter {
+        &self.colorimeter
     }
 
     /// The index into [`Self::coefficients`] of coefficient 0 of node `(block, k, y, x)` of a
@@ -533,7 +545,9 @@ mod tests {
     fn parts_round_trip_and_validation() {
         let table = bake(4);
         let res = table.resolution();
+        let c0 = Colorimeter::default();
         let again = SigmoidTable::from_parts(
+            &c0,
             table.space(),
             res,
             table.scale().to_vec(),
@@ -542,15 +556,15 @@ mod tests {
         .unwrap();
         assert_eq!(again.fetch([0.2, 0.5, 0.9]), table.fetch([0.2, 0.5, 0.9]));
         let (s, c) = (table.scale().to_vec(), table.coefficients().to_vec());
-        assert!(SigmoidTable::from_parts(RgbSpace::Srgb, 1, vec![0.0], vec![0.0; 9]).is_err());
-        assert!(SigmoidTable::from_parts(RgbSpace::Srgb, res, s[1..].to_vec(), c.clone()).is_err());
-        assert!(SigmoidTable::from_parts(RgbSpace::Srgb, res, s.clone(), c[3..].to_vec()).is_err());
+        assert!(SigmoidTable::from_parts(&c0, RgbSpace::Srgb, 1, vec![0.0], vec![0.0; 9]).is_err());
+        assert!(SigmoidTable::from_parts(&c0, RgbSpace::Srgb, res, s[1..].to_vec(), c.clone()).is_err());
+        assert!(SigmoidTable::from_parts(&c0, RgbSpace::Srgb, res, s.clone(), c[3..].to_vec()).is_err());
         let mut flat = s.clone();
         flat[2] = flat[1];
-        assert!(SigmoidTable::from_parts(RgbSpace::Srgb, res, flat, c.clone()).is_err());
+        assert!(SigmoidTable::from_parts(&c0, RgbSpace::Srgb, res, flat, c.clone()).is_err());
         let mut nan = c;
         nan[5] = f32::NAN;
-        assert!(SigmoidTable::from_parts(RgbSpace::Srgb, res, s, nan).is_err());
+        assert!(SigmoidTable::from_parts(&c0, RgbSpace::Srgb, res, s, nan).is_err());
         for res in [0, 1, SigmoidTable::MAX_RESOLUTION + 1] {
             let baked = SigmoidTable::bake(&Colorimeter::default(), RgbSpace::Srgb, res, &|_, _| {});
             assert!(baked.is_err(), "{res}");

@@ -60,7 +60,6 @@ mod file;
 mod fit;
 mod table;
 
-pub use file::KIND;
 pub use fit::{Fit, fit};
 pub use table::SigmoidTable;
 
@@ -114,7 +113,7 @@ impl SigmoidCoeffs {
     /// infinite terms cancel (`+inf` and `-inf` together) give NaN.
     ///
     /// ```
-    /// use tetraspec::methods::sigmoid::SigmoidCoeffs;
+    /// use tetraspec::tables::sigmoid::SigmoidCoeffs;
     /// assert_eq!(SigmoidCoeffs([0.0, 0.0, 0.0]).eval(550.0), 0.5);
     /// assert_eq!(SigmoidCoeffs([0.0, 0.0, f64::NEG_INFINITY]).eval(550.0), 0.0);
     /// assert_eq!(SigmoidCoeffs([0.0, 0.0, f64::INFINITY]).eval(550.0), 1.0);

@@ -75,7 +75,7 @@ pub struct Fit {
 /// ```
 /// use tetraspec::cie::Colorimeter;
 /// use tetraspec::color::RgbSpace;
-/// use tetraspec::methods::sigmoid::{SigmoidCoeffs, fit};
+/// use tetraspec::tables::sigmoid::{SigmoidCoeffs, fit};
 /// let c = Colorimeter::default();
 /// let target = c.rgb_to_xyz_color(RgbSpace::Srgb, [0.8, 0.3, 0.1]);
 /// let f = fit(&c, target, SigmoidCoeffs::default());

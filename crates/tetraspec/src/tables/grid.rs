@@ -2,8 +2,8 @@
 //! paper's "spectral database in terms of a regular grid", for constant-time lookups.
 //!
 //! Node `(i, j, k)` of an `N x N x N` grid sits at linear RGB `(i, j, k) / (N - 1)` and stores
-//! the spectrum the construction ([`crate::construct`]) gives for its colour, as f32 on the
-//! canonical grid. A lookup clamps RGB to [0, 1], finds its cell and blends the cell's eight
+//! the spectrum a direct method (the construction, [`crate::construct`]) gives for its colour,
+//! as f32 on the canonical grid; the file header says which method. A lookup clamps RGB to [0, 1], finds its cell and blends the cell's eight
 //! node spectra with trilinear weights:
 //!
 //! ```text
@@ -18,44 +18,49 @@
 //!
 //! Between the 5 nm samples a spectrum is linear in wavelength, as everywhere in tetraspec.
 
-pub mod file;
-
-use std::path::Path;
-use std::sync::LazyLock;
+use std::sync::{Arc, LazyLock};
 
 use rayon::prelude::*;
 use serde_json::json;
 
-use crate::color::RgbSpace;
-use crate::construct::{Status, Upsampler};
+use super::file::{Contents, TableHeader};
+use crate::cie::Colorimeter;
+use crate::color::{RgbSpace, Xyz};
+use crate::construct::Upsampler;
 use crate::error::{Error, Result};
-use crate::methods::RgbToSpectrum;
+use crate::methods::{Answer, Method, MethodKind, Provenance, RgbToSpectrum, Status};
 use crate::spectrum::{LAMBDA_MIN, LAMBDA_STEP, SAMPLES};
-use file::TableHeader;
 
 /// The resolution of the default tables, nodes per axis (chosen by measurement: see
 /// `docs/measurements.md`).
 pub const DEFAULT_RESOLUTION: usize = 16;
 
-/// How far outside [0, 1] an RGB component may be and still count as inside the cube (what a
-/// round trip through XYZ can leave).
-pub const CUBE_TOLERANCE: f32 = 1e-6;
-
 /// The largest grid: 128^3 nodes hold 680 MB of spectra.
 pub const MAX_RESOLUTION: usize = 128;
 
-/// The `kind` of grid table files.
-pub const KIND: &str = "tetra-grid";
-
 /// A grid of spectra over the linear RGB cube of a working space.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Grid {
     header: TableHeader,
+    colorimeter: Colorimeter,
     space: RgbSpace,
+    nodes: MethodKind,
     res: usize,
     /// Node spectra, node-major: node `(i, j, k)` (r, g, b) starts at `((k * N + j) * N + i) * 81`.
     data: Vec<f32>,
     mapped: Vec<u32>,
+}
+
+impl std::fmt::Debug for Grid {
+    // The node spectra run to megabytes; the shape is what a reader of a debug print needs.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Grid")
+            .field("space", &self.space)
+            .field("nodes", &self.nodes)
+            .field("res", &self.res)
+            .field("mapped", &self.mapped.len())
+            .finish()
+    }
 }
 
 /// The default sRGB grid (D65, CIE 1931, default base and options), baked on first use. It
@@ -67,15 +72,21 @@ pub static DEFAULT_SRGB: LazyLock<Grid> = LazyLock::new(|| {
 });
 
 impl Grid {
-    /// Bakes a grid of `resolution` nodes per axis (2 to [`MAX_RESOLUTION`]) over `space`'s unit cube with the
-    /// construction of `upsampler`, in parallel; `progress(done, total)` is called as nodes are
-    /// finished.
+    /// Bakes a grid of `resolution` nodes per axis (2 to [`MAX_RESOLUTION`]) over `space`'s
+    /// unit cube with the direct method `method` (the construction), in parallel;
+    /// `progress(done, total)` is called as nodes are finished.
     pub fn bake(
-        upsampler: &Upsampler,
+        method: &dyn Method,
         space: RgbSpace,
         resolution: usize,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<Grid> {
+        if method.kind().is_table() {
+            return Err(Error::InvalidParameter(format!(
+                "a grid's nodes come from a direct method, not the {} table",
+                method.kind()
+            )));
+        }
         if !(2..=MAX_RESOLUTION).contains(&resolution) {
             return Err(Error::InvalidParameter(format!(
                 "grid resolution {resolution} must be between 2 and {MAX_RESOLUTION}"
@@ -88,54 +99,58 @@ impl Grid {
             .into_par_iter()
             .map(|node| {
                 let rgb = [node % n, node / n % n, node / (n * n)].map(|i| i as f64 / (n - 1) as f64);
-                let c = upsampler.upsample_rgb(space, rgb).expect("grid colours are finite");
+                let a = method.answer_rgb(space, rgb)?;
                 let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 if finished % 256 == 0 || finished == total {
                     progress(finished, total);
                 }
-                (c.spectrum.values().iter().map(|&v| v as f32).collect(), c.status == Status::Mapped)
+                Ok((a.spectrum.values().iter().map(|&v| v as f32).collect(), a.status() == Status::Mapped))
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let mapped: Vec<u32> = nodes.iter().enumerate().filter(|(_, n)| n.1).map(|(i, _)| i as u32).collect();
         let data: Vec<f32> = nodes.into_iter().flat_map(|n| n.0).collect();
-        let colorimeter = upsampler.colorimeter();
-        let options = upsampler.options();
+        let colorimeter = method.colorimeter().clone();
+        let mut parameters = json!({ "construction": method.kind().name() });
+        if let Some(base) = method.base() {
+            parameters["base_size"] = json!(base.len());
+            parameters["sources"] =
+                base.source_counts().iter().map(|(s, k)| json!([s.name, k])).collect::<Vec<_>>().into();
+        }
         let header = TableHeader {
-            kind: KIND.into(),
-            space: space.name().into(),
+            contents: Contents::Grid {
+                construction: method.kind(),
+                base_fingerprint: method.base_fingerprint().unwrap_or_default(),
+                mapped_nodes: mapped.clone(),
+            },
+            space,
             illuminant: colorimeter.illuminant().name().into(),
-            observer: colorimeter.observer().name().into(),
+            observer: colorimeter.observer(),
+            colorimeter_fingerprint: colorimeter.fingerprint(),
             lambda_min: LAMBDA_MIN,
             lambda_step: LAMBDA_STEP,
             samples: SAMPLES,
             resolution,
-            base_fingerprint: format!("{:016x}", upsampler.base().fingerprint()),
-            colorimeter_fingerprint: colorimeter.fingerprint(),
-            parameters: json!({
-                "base_size": upsampler.base().len(),
-                "sources": upsampler.base().source_counts().iter().map(|(s, k)| json!([s.name, k])).collect::<Vec<_>>(),
-                "construction_space": options.space.to_string(),
-                "fallback": options.fallback,
-                "mapped_nodes": mapped,
-            }),
+            parameters,
             payload_len: data.len(),
         };
-        Ok(Grid { header, space, res: n, data, mapped })
+        Ok(Grid { header, colorimeter, space, nodes: method.kind(), res: n, data, mapped })
     }
 
-    /// Reads a grid file written by [`Grid::write`].
-    pub fn read(path: &Path) -> Result<Grid> {
-        let (header, payload) = file::read_table(path)?;
-        Self::from_table(header, payload, &path.display().to_string())
-    }
-
-    /// A grid from a parsed table file.
-    pub fn from_table(header: TableHeader, data: Vec<f32>, name: &str) -> Result<Grid> {
+    /// A grid from a parsed table file whose header [`super::read`] has checked against
+    /// `colorimeter`.
+    pub fn from_table(
+        header: TableHeader,
+        data: Vec<f32>,
+        name: &str,
+        colorimeter: &Colorimeter,
+    ) -> Result<Grid> {
         let bad = |msg: String| Error::BadTable(format!("{name}: {msg}"));
-        if header.kind != KIND {
-            return Err(bad(format!("holds a '{}' table, not a grid", header.kind)));
+        let Contents::Grid { construction, mapped_nodes, .. } = &header.contents else {
+            return Err(bad(format!("holds a {} table, not a grid", header.kind())));
+        };
+        if construction.is_table() {
+            return Err(bad(format!("its nodes say they come from the {construction} table")));
         }
-        let space: RgbSpace = header.space.parse().map_err(|e| bad(format!("{e}")))?;
         if header.samples != SAMPLES || header.lambda_min != LAMBDA_MIN || header.lambda_step != LAMBDA_STEP {
             return Err(bad("its wavelength grid is not 380-780 nm by 5 nm".into()));
         }
@@ -146,21 +161,35 @@ impl Grid {
         if data.iter().any(|v| !(0.0..=1.0).contains(v)) {
             return Err(bad("holds values outside [0, 1]".into()));
         }
-        let mapped = header.parameters["mapped_nodes"]
-            .as_array()
-            .map(|a| a.iter().filter_map(|v| v.as_u64()).map(|v| v as u32).collect())
-            .unwrap_or_default();
-        Ok(Grid { header, space, res: n, data, mapped })
+        let mapped = mapped_nodes.clone();
+        if mapped.windows(2).any(|w| w[0] >= w[1]) || mapped.last().is_some_and(|&m| m as usize >= n * n * n)
+        {
+            return Err(bad("its mapped nodes are not ascending node indices".into()));
+        }
+        Ok(Grid {
+            space: header.space,
+            nodes: *construction,
+            colorimeter: colorimeter.clone(),
+            header,
+            res: n,
+            data,
+            mapped,
+        })
     }
 
-    /// Writes the grid as a table file (see the [`file` module](mod@file)).
+    /// Writes the grid as a table file (see the [`file` module](mod@super::file)).
     pub fn write(&self, out: impl std::io::Write) -> std::io::Result<()> {
-        file::write_table(out, &self.header, &self.data)
+        super::file::write_table(out, &self.header, &self.data)
     }
 
-    /// The file header: space, illuminant, observer, fingerprint, parameters.
+    /// The file header: space, illuminant, observer, fingerprints, mapped nodes, parameters.
     pub fn header(&self) -> &TableHeader {
         &self.header
+    }
+
+    /// The direct method whose constructions the nodes hold.
+    pub fn nodes(&self) -> MethodKind {
+        self.nodes
     }
 
     /// Nodes per axis.
@@ -178,16 +207,14 @@ impl Grid {
         self.data.len() * std::mem::size_of::<f32>()
     }
 
-    /// Whether the lookup of `rgb` is exact: inside the cube, in a cell of exact nodes.
-    pub fn is_exact(&self, rgb: [f32; 3]) -> bool {
-        // RGB that went through XYZ and back can sit an ulp outside the cube.
-        if rgb.iter().any(|v| !(-CUBE_TOLERANCE..=1.0 + CUBE_TOLERANCE).contains(v)) {
-            return false;
-        }
+    /// Where the lookup of `rgb` lies: inside the cube in a cell of exact nodes, in a cell
+    /// with a mapped node, or outside the cube.
+    pub fn input(&self, rgb: [f32; 3]) -> crate::methods::TableInput {
         let (base, _) = self.cell(rgb);
         let n = self.res as u32;
         let corners = [0, 1, n, n + 1, n * n, n * n + 1, n * n + n, n * n + n + 1];
-        corners.iter().all(|c| self.mapped.binary_search(&(base as u32 + c)).is_err())
+        let mapped = corners.iter().any(|c| self.mapped.binary_search(&(base as u32 + c)).is_ok());
+        super::table_input(rgb, mapped)
     }
 
     /// The first node of `rgb`'s cell and the fractional position in it.
@@ -292,6 +319,53 @@ impl RgbToSpectrum for Grid {
     }
 }
 
+impl Method for Grid {
+    fn kind(&self) -> MethodKind {
+        MethodKind::Grid
+    }
+
+    fn colorimeter(&self) -> &Colorimeter {
+        &self.colorimeter
+    }
+
+    fn base_fingerprint(&self) -> Option<String> {
+        match &self.header.contents {
+            Contents::Grid { base_fingerprint, .. } => Some(base_fingerprint.clone()),
+            Contents::Sigmoid => None,
+        }
+    }
+
+    fn table_space(&self) -> Option<RgbSpace> {
+        Some(self.space)
+    }
+
+    fn answer_xyz(&self, xyz: Xyz) -> Result<Answer> {
+        let rgb = super::table_rgb(&self.colorimeter, self.space, xyz)?;
+        Ok(self.answer(xyz, rgb))
+    }
+
+    fn answer_rgb(&self, space: RgbSpace, rgb: [f64; 3]) -> Result<Answer> {
+        crate::methods::check_finite_rgb(rgb)?;
+        let xyz = self.colorimeter.rgb_to_xyz_color(space, rgb);
+        if space != self.space {
+            return self.answer_xyz(xyz);
+        }
+        Ok(self.answer(xyz, rgb.map(|v| v as f32)))
+    }
+
+    fn lookup(self: Arc<Self>, space: RgbSpace) -> Result<Arc<dyn RgbToSpectrum>> {
+        super::check_lookup_space(MethodKind::Grid, self.space, space)?;
+        Ok(self)
+    }
+}
+
+impl Grid {
+    fn answer(&self, xyz: Xyz, rgb: [f32; 3]) -> Answer {
+        let provenance = Provenance::Grid { nodes: self.nodes, input: self.input(rgb) };
+        super::answer(self, &self.colorimeter, xyz, rgb, provenance)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -318,7 +392,7 @@ mod tests {
         let mut errors: Vec<f64> = (0..100_000)
             .map(|_| {
                 let rgb = [0, 1, 2].map(|_| rng.next_f64() as f32);
-                assert!(grid.is_exact(rgb));
+                assert_eq!(grid.input(rgb), crate::methods::TableInput::Inside);
                 colour_error(grid, &c, rgb)
             })
             .collect();
@@ -346,24 +420,7 @@ mod tests {
                 assert!((one - from_spectrum).abs() < 1e-5, "{one} vs {from_spectrum}");
             }
         }
-        assert!(!grid.is_exact([1.2, 0.5, 0.5]));
-    }
-
-    #[test]
-    fn batch_lookups_equal_single_ones() {
-        let grid = &*DEFAULT_SRGB;
-        let rgbs: Vec<[f32; 3]> = (0..64).map(|i| [i as f32 / 63.0, 0.3, 1.0 - i as f32 / 63.0]).collect();
-        let lambdas: Vec<f32> = (0..64).map(|i| 380.0 + 6.25 * i as f32).collect();
-        let mut values = vec![0f32; 64];
-        grid.value_batch(&rgbs, &lambdas, &mut values);
-        let mut spectra = vec![[0f32; SAMPLES]; 64];
-        grid.spectrum_batch(&rgbs, &mut spectra);
-        for i in 0..64 {
-            assert_eq!(values[i], grid.value(rgbs[i], lambdas[i]));
-            let mut one = [0f32; SAMPLES];
-            grid.spectrum(rgbs[i], &mut one);
-            assert_eq!(spectra[i], one);
-        }
+        assert_eq!(grid.input([1.2, 0.5, 0.5]), crate::methods::TableInput::Clamped);
     }
 
     #[test]
@@ -382,21 +439,39 @@ mod tests {
     #[test]
     fn file_round_trip_and_refusals() {
         let up = Upsampler::default_d65();
+        let c = up.colorimeter();
         let grid = Grid::bake(&up, RgbSpace::Rec2020, 4, &|_, _| {}).unwrap();
         assert!(!grid.mapped_nodes().is_empty(), "Rec.2020 has corners no reflectance reaches");
+        let corner = [1.0, 0.0, 0.0];
+        assert_eq!(grid.input(corner), crate::methods::TableInput::MappedCell);
+        assert_eq!(
+            grid.answer_rgb(RgbSpace::Rec2020, corner.map(f64::from)).unwrap().status(),
+            Status::Mapped
+        );
         let mut bytes = Vec::new();
         grid.write(&mut bytes).unwrap();
-        let (h, p) = file::parse_table(&bytes, "mem").unwrap();
-        let back = Grid::from_table(h, p, "mem").unwrap();
+        let (h, p) = crate::tables::file::parse_table(&bytes, "mem").unwrap();
+        let back = Grid::from_table(h, p, "mem", c).unwrap();
         assert_eq!(back.data, grid.data);
         assert_eq!(back.mapped_nodes(), grid.mapped_nodes());
-        assert_eq!(back.space(), RgbSpace::Rec2020);
+        assert_eq!(back.nodes(), MethodKind::Tetra);
+        assert_eq!(RgbToSpectrum::space(&back), RgbSpace::Rec2020);
+        assert_eq!(back.base_fingerprint(), up.base_fingerprint());
         let mut h = grid.header().clone();
-        h.kind = "sigmoid".into();
-        assert!(
-            Grid::from_table(h, grid.data.clone(), "mem").unwrap_err().to_string().contains("not a grid")
-        );
+        h.contents = Contents::Sigmoid;
+        let e = Grid::from_table(h, grid.data.clone(), "mem", c).unwrap_err().to_string();
+        assert!(e.contains("not a grid"), "{e}");
         let h = grid.header().clone();
-        assert!(Grid::from_table(h, grid.data[1..].to_vec(), "mem").is_err());
+        assert!(Grid::from_table(h, grid.data[1..].to_vec(), "mem", c).is_err());
+        let mut h = grid.header().clone();
+        h.contents = Contents::Grid {
+            construction: MethodKind::Tetra,
+            base_fingerprint: String::new(),
+            mapped_nodes: vec![5, 2],
+        };
+        assert!(
+            Grid::from_table(h, grid.data.clone(), "mem", c).unwrap_err().to_string().contains("ascending")
+        );
+        assert!(Grid::bake(&grid, RgbSpace::Srgb, 3, &|_, _| {}).is_err(), "a grid of a grid");
     }
 }
