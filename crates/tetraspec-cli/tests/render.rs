@@ -222,7 +222,6 @@ fn tables_for_other_conditions_are_refused_naming_the_field() {
     }
     for (extra, needles) in [
         ("table = \"a.tsgrid\"", &["line 9", "render.table", "a.tsgrid", "illuminant A, not D65"]),
-        ("table = \"p3.tsgrid\"", &["line 9", "render.table", "p3.tsgrid", "space display-p3, not srgb"]),
         (
             "table = \"a.tsgrid\"\nmethod = \"sigmoid\"",
             &["line 9", "render.table", "method grid, not sigmoid", ""],
@@ -233,6 +232,10 @@ fn tables_for_other_conditions_are_refused_naming_the_field() {
         let args = ["render", p(&scene), "--json"];
         assert_bad_input(&args, &tetraspec(&args), needles);
     }
+    // A table of another RGB space makes that the scene's RGB space.
+    let scene = cornell_with(d, "table = \"p3.tsgrid\"");
+    let args = ["render", p(&scene), "--resolution", "8x8", "--spp", "2", "--json"];
+    assert_eq!(tetraspec(&args).status.code(), Some(0), "{}", describe(&args, &tetraspec(&args)));
     // The same tables are refused by upsample and convert, saying what differs.
     let png = d.join("in.png");
     image::RgbImage::from_pixel(2, 2, image::Rgb([100, 150, 200])).save(&png).unwrap();

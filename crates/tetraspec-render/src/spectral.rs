@@ -20,7 +20,7 @@
 //! # Spectra
 //!
 //! [`Spd`] holds a spectrum on tetraspec's canonical grid (380-780 nm every 5 nm) in `f32`
-//! and interpolates linearly between samples, as DESIGN.md asks of the renderer.
+//! and interpolates linearly between samples, as every part of tetraspec does.
 //! Named illuminants and blackbodies are normalised to luminance 1 (Y of the radiance with the
 //! CIE 1931 `ybar` integral as unit, the convention of Mitsuba 3 and pbrt-v4) before the scene's
 //! scale ([`Spd::normalised`]); see `docs/scenes.md` for RGB and CSV emission.

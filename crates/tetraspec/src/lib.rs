@@ -91,3 +91,8 @@ pub mod spectrum;
 pub mod tables;
 
 pub use error::{Error, Result};
+
+/// The README's Rust example, compiled and run as a doctest so that it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeExample;

@@ -429,7 +429,12 @@ impl Context<'_> {
             return Ok(Reflectance::from_rgb(rgb, table.as_ref()));
         }
         if let Some(hex) = &m.hex {
-            let rgb = hex_to_linear_srgb(hex).map_err(|e| self.at(span, name, "hex", e))?;
+            let mut rgb = hex_to_linear_srgb(hex).map_err(|e| self.at(span, name, "hex", e))?;
+            // A hex colour is sRGB whatever the table's space: convert it to that space.
+            if table.space() != RgbSpace::Srgb {
+                let c = crate::film::colorimeter();
+                rgb = c.xyz_to_rgb_color(table.space(), c.rgb_to_xyz_color(RgbSpace::Srgb, rgb));
+            }
             return Ok(Reflectance::from_rgb(rgb.map(|v| v as f32), table.as_ref()));
         }
         if let Some(v) = m.reflectance {
@@ -564,9 +569,10 @@ impl Context<'_> {
         })
     }
 
-    /// The lookups of RGB reflectances: `[render] table` (a grid or sigmoid table file, made
-    /// for the film's D65 and CIE 1931 and for linear sRGB), or `[render] method` baked in
-    /// memory with the default base, or the default grid.
+    /// The lookups of RGB reflectances: `[render] table` (a grid or sigmoid table file made
+    /// for the film's D65 and CIE 1931; its space is the scene's RGB space), or
+    /// `[render] method` baked in memory over linear sRGB with the default base, or the
+    /// default grid.
     fn reflectance_table(
         &self,
         render: &RenderSpec,
@@ -587,7 +593,7 @@ impl Context<'_> {
                         format!("`{k}` makes spectra directly, not from the table `{t}`: drop one of them"),
                     ));
                 }
-                let expected = Expected { kind, space: Some(RgbSpace::Srgb), base_fingerprint: None };
+                let expected = Expected { kind, ..Expected::default() };
                 tables::read(&path, crate::film::colorimeter(), &expected)
                     .map_err(|e| self.at(span, "render", "table", e))?
                     .into_method()
@@ -597,7 +603,8 @@ impl Context<'_> {
                 .build(crate::film::colorimeter(), || Ok(Arc::new(Upsampler::default_d65())))
                 .map_err(|e| self.at(span, "render", "method", e))?,
         };
-        method.lookup(RgbSpace::Srgb).map_err(|e| self.at(span, "render", "table", e))
+        let space = method.table_space().unwrap_or(RgbSpace::Srgb);
+        method.lookup(space).map_err(|e| self.at(span, "render", "table", e))
     }
 
     fn emission(

@@ -13,25 +13,12 @@
 //!
 //! Both map `[0, 1]` into `[0, 1]`.
 //!
-//! ## Measurement behind the default
+//! ## Default
 //!
-//! 5-fold cross-validation over the 3964 measured base spectra (`tetraspec eval --bouguer MODE
-//! --bouguer-lengths L,...`, D65, CIE 1931, octants in linear sRGB): median spectral RMSE
-//! (400-700 nm), median metamerism CIEDE2000 under A, share of the colours inside the hull,
-//! and share of a 17^3 grid over the linear sRGB cube inside the hull. The full table, with an
-//! independent reference set, is in `docs/measurements.md`.
-//!
-//! | generation | RMSE | metamerism A | real colours in hull | sRGB cube in hull |
-//! |---|---|---|---|---|
-//! | none | 0.0291 | 0.793 | 93.9% | 32.4% |
-//! | density l = 2 | 0.0301 | 0.831 | 97.1% | 36.1% |
-//! | **density l = 0.7, 2** (default) | 0.0300 | 0.838 | 98.7% | 38.2% |
-//! | density l = 0.5, 1.5, 3 | 0.0315 | 0.850 | 98.8% | 39.2% |
-//! | paper l = 1 | 0.0331 | 0.913 | 96.7% | 48.4% |
-//! | paper l = 0.5, 1, 2 | 0.0393 | 1.110 | 98.5% | 56.9% |
-//!
-//! `density` {0.7, 2} covers nearly all real colours for 3% more RMSE than measured spectra
-//! alone; `paper` covers more of the sRGB cube with clearly less realistic spectra.
+//! `density` with l in {0.7, 2}, chosen by 5-fold cross-validation over the measured base
+//! spectra: it brings nearly all real colours inside the hull for about 3% more spectral RMSE
+//! than measured spectra alone, where `paper` covers more of the sRGB cube with clearly less
+//! realistic spectra. The table that decided is in `docs/measurements.md` (Bouguer generation).
 
 use std::fmt;
 use std::str::FromStr;

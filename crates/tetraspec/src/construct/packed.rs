@@ -1,9 +1,9 @@
 //! The base spectra as the construction blends them: single-precision samples, half the bytes
 //! of `f64`.
 //!
-//! A query blends up to four base spectra that are rarely in cache; with `f64` samples reading
-//! them took a sixth of a construction (about 210 of 1,300 ns). Single precision keeps 24 significant bits
-//! (relative 6e-8), far finer than the measurements' 4 decimals. The upsampler rounds its base
+//! A query blends base spectra that are rarely in cache, so reading them is a good share of
+//! its time; single precision halves the bytes and keeps 24 significant bits (relative 6e-8),
+//! far finer than the measurements' 4 decimals. The upsampler rounds its base
 //! set to these values once ([`crate::base::BaseSet::round_to_single_precision`]), so its base
 //! colours, the spectra it reports and the blends agree exactly and the colour round trip stays
 //! exact to rounding.

@@ -383,8 +383,8 @@ mod tests {
 
     #[test]
     fn default_grid_round_trips_the_srgb_cube() {
-        // The target: over 100,000 random colours of the cube, median CIEDE2000 below
-        // 0.001 and maximum below 0.01.
+        // Over 100,000 random colours of the cube the f32 nodes keep the colour: median
+        // CIEDE2000 below 0.001 and maximum below 0.01.
         let grid = &*DEFAULT_SRGB;
         let c = Colorimeter::default();
         assert!(grid.mapped_nodes().is_empty(), "{} mapped nodes", grid.mapped_nodes().len());

@@ -82,10 +82,9 @@ const MIN_BRIGHTNESS: f32 = 1e-30;
 /// module docs).
 ///
 /// The nodes match their colours to about 1e-3 CIEDE2000 or better; between them the trilinear
-/// blend of coefficients sets the round-trip error, which falls as `1 / res^2`. Measured over
-/// 100,000 random colours of the sRGB cube (D65, CIE 1931): median 0.16 / maximum 3.7 at
-/// `res = 16`, 0.038 / 1.5 at 32, 0.0093 / 0.46 at 64 (the largest errors near the saturated
-/// edges of the cube).
+/// blend of coefficients sets the round-trip error, which falls as `1 / res^2`, largest near
+/// the saturated edges of the cube (measured per resolution in `docs/measurements.md`,
+/// reference method).
 #[derive(Clone)]
 pub struct SigmoidTable {
     colorimeter: Colorimeter,
