@@ -11,7 +11,7 @@ use tetraspec::methods::{MethodKind, Recipe};
 use tetraspec::tables::{SigmoidTable, Table, grid};
 
 use crate::common::{BaseArgs, ViewingArgs};
-use crate::method::{given, method_parser, shared_upsampler};
+use crate::method::{MaxentArgs, given, method_parser, shared_upsampler};
 use crate::output::{check_writable, outln, write_atomically};
 
 #[derive(ClapArgs)]
@@ -22,8 +22,8 @@ pub struct Args {
     /// Nodes per axis [default: 16 for a grid, 64 for sigmoid].
     #[arg(long, value_name = "N")]
     resolution: Option<usize>,
-    /// What the table holds: a grid of a direct method's constructions (tetra; grid is the
-    /// same), or the Jakob-Hanika 2019 sigmoid table (sigmoid).
+    /// What the table holds: a grid of a direct method's constructions (maxent or tetra; grid
+    /// is a grid of the default one), or the Jakob-Hanika 2019 sigmoid table (sigmoid).
     #[arg(long, value_parser = method_parser(), default_value = "tetra", value_name = "METHOD")]
     method: MethodKind,
     /// The table file to write.
@@ -36,6 +36,8 @@ pub struct Args {
     viewing: ViewingArgs,
     #[command(flatten)]
     base: BaseArgs,
+    #[command(flatten)]
+    maxent: MaxentArgs,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -52,6 +54,7 @@ pub fn run(args: Args) -> Result<()> {
         nodes if !nodes.is_table() => Recipe { space, grid_nodes: nodes, ..grid_recipe(args.resolution) },
         other => bail!("--method {other}: no table of it can be baked"),
     };
+    let recipe = Recipe { maxent: args.maxent.options()?, ..recipe };
     let start = Instant::now();
     let bar = ProgressBar::new(0);
     bar.set_style(

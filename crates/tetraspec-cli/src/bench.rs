@@ -7,7 +7,10 @@ use std::time::Instant;
 use anyhow::Result;
 use clap::{Args as ClapArgs, Subcommand};
 use serde_json::json;
+use tetraspec::color::{RgbSpace, Xyz};
 use tetraspec::construct::{Search, Upsampler};
+use tetraspec::maxent::{Maxent, Options as MaxentOptions};
+use tetraspec::methods::Method;
 
 #[derive(ClapArgs)]
 pub struct Args {
@@ -41,8 +44,9 @@ enum What {
         #[arg(long)]
         json: bool,
     },
-    /// Direct construction per query, spatial index against a brute-force octant scan, on one
-    /// thread: best of five interleaved rounds.
+    /// Direct constructions per query on one thread, best of five interleaved rounds: the
+    /// paper's through its spatial index against a brute-force octant scan, and the
+    /// maximum-entropy blend; on colours inside the measured hull and across the sRGB cube.
     Construct {
         /// Number of random in-hull colours (the criterion bench's 4096 by default).
         #[arg(long, default_value_t = 4096)]
@@ -50,21 +54,29 @@ enum What {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        maxent: crate::method::MaxentArgs,
     },
 }
 
 pub fn run(args: Args) -> Result<()> {
     match args.what {
-        What::Construct { queries, json } => construct(queries.max(100), json),
+        What::Construct { queries, json, maxent } => construct(queries.max(100), json, maxent.options()?),
         What::Lookup { queries, json } => lookup(queries.max(1000), json),
         What::Render { spp, scene, json } => render(&scene, spp, json),
     }
 }
 
-fn construct(n: usize, as_json: bool) -> Result<()> {
-    let up = Upsampler::default_d65();
+fn construct(n: usize, as_json: bool, options: MaxentOptions) -> Result<()> {
+    let up = std::sync::Arc::new(Upsampler::default_d65());
+    let maxent = Maxent::new(std::sync::Arc::clone(&up), options)?;
     // The same colours as the criterion bench (`cargo bench -p tetraspec --bench construct`).
     let colours = tetraspec::construct::random_in_hull_colours(&up, n, 7);
+    // Uniform random colours of the linear sRGB cube: the fallback steps included.
+    let mut rng = tetraspec::random::SplitMix64::new(11);
+    let uniform: Vec<Xyz> = (0..n)
+        .map(|_| up.colorimeter().rgb_to_xyz_color(RgbSpace::Srgb, [0; 3].map(|_| rng.next_f64())))
+        .collect();
     // Build the index's candidate cells first, so that the figures are those of a long batch,
     // and report what that costs.
     let start = Instant::now();
@@ -79,12 +91,26 @@ fn construct(n: usize, as_json: bool) -> Result<()> {
     let scan = |c| {
         black_box(up.upsample_xyz_with(c, Search::Scan).ok());
     };
-    let [search, fast, slow] = interleaved_best(&colours, [&search, &indexed, &scan]);
+    let blend = |c| {
+        black_box(maxent.answer_xyz(c).ok());
+    };
+    let [search, fast, slow, maxent_ns] = interleaved_best(&colours, [&search, &indexed, &scan, &blend]);
+    let [fast_uniform, maxent_uniform] = interleaved_best(&uniform, [&indexed, &blend]);
+    let blend_size = |set: &[Xyz]| {
+        let total: usize = set.iter().map(|&c| maxent.answer_xyz(c).map_or(0, |a| a.blend.len())).sum();
+        total as f64 / set.len() as f64
+    };
+    let (blend_in, blend_uniform) = (blend_size(&colours), blend_size(&uniform));
     if as_json {
         let v = json!({
             "construct_ns_per_query": fast,
             "bruteforce_ns_per_query": slow,
             "octant_search_ns_per_query": search,
+            "construct_uniform_ns_per_query": fast_uniform,
+            "maxent_ns_per_query": maxent_ns,
+            "maxent_uniform_ns_per_query": maxent_uniform,
+            "maxent_mean_blend": blend_in,
+            "maxent_uniform_mean_blend": blend_uniform,
             "index_prepare_ms": prepare_ms,
             "speedup": slow / fast,
             "queries": n,
@@ -93,15 +119,19 @@ fn construct(n: usize, as_json: bool) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         outln!(
-            "default base set: {} spectra (measured, Bouguer, surface); {} random colours inside the measured hull, one thread",
+            "default base set: {} spectra (measured, Bouguer, surface); {} random colours inside the measured hull and {} of the linear sRGB cube, one thread",
             up.base().len(),
+            n,
             n
         );
-        outln!("construction (index)         {fast:>10.0} ns/query");
-        outln!("  of which octant search     {search:>10.0} ns/query");
-        outln!("brute-force octant scan      {slow:>10.0} ns/query");
+        outln!("                             {:>10} {:>10}", "in hull", "sRGB cube");
+        outln!("construction (index)         {fast:>10.0} {fast_uniform:>10.0} ns/query");
+        outln!("  of which octant search     {search:>10.0}");
+        outln!("brute-force octant scan      {slow:>10.0}");
+        outln!("maximum-entropy blend        {maxent_ns:>10.0} {maxent_uniform:>10.0} ns/query");
+        outln!("  spectra blended, mean      {blend_in:>10.1} {blend_uniform:>10.1}");
         outln!("index cells built in         {prepare_ms:>10.0} ms (once, before the timings)");
-        outln!("speed-up                     {:>10.1}x", slow / fast);
+        outln!("speed-up of the index        {:>10.1}x", slow / fast);
     }
     Ok(())
 }

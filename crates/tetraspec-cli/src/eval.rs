@@ -7,7 +7,10 @@ use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
 use serde_json::json;
 use tetraspec::color::RgbSpace;
-use tetraspec::eval::{Coverage, CrossValidation, Report, Summary, cross_validate, cube_coverage, evaluate};
+use tetraspec::eval::{
+    Coverage, CrossValidation, Ramps, Report, Smoothness, Summary, Tail, cross_validate, cube_coverage,
+    evaluate, smoothness,
+};
 use tetraspec::methods::MethodKind;
 use tetraspec::spectrum::read_spectra_csv;
 
@@ -26,12 +29,26 @@ pub struct Args {
     /// Seed of the fold assignment.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Reconstruct only the spectra whose colours lie in the unit cube of --space (the colours
+    /// a table answers without clamping), so that a table and a direct method are compared on
+    /// the same colours.
+    #[arg(long)]
+    inside_cube: bool,
     /// Also report the share of a 17^3 grid over each RGB space's unit cube inside the base hull.
     #[arg(long)]
     coverage: bool,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Segments of the smoothness ramps (0: no smoothness figures).
+    #[arg(long, value_name = "N", default_value_t = 50)]
+    ramps: usize,
+    /// Equal steps per ramp segment.
+    #[arg(long, value_name = "N", default_value_t = 400)]
+    ramp_steps: usize,
+    /// Seed of the ramps' ends.
+    #[arg(long, value_name = "SEED", default_value_t = 1)]
+    ramp_seed: u64,
     /// RGB working space of a table method (grid, sigmoid).
     #[arg(long, default_value = "srgb", value_name = "SPACE")]
     space: String,
@@ -58,6 +75,7 @@ pub fn run(args: Args) -> Result<()> {
             seed: args.seed,
             bouguer: args.base.bouguer()?,
             options: args.base.options()?,
+            inside: args.inside_cube.then_some(space),
         };
         let mode = format!("{}-fold cross-validation over the measured base set", args.folds);
         let mut base = args.base.measured()?;
@@ -66,12 +84,15 @@ pub fn run(args: Args) -> Result<()> {
         }
         args.base.add_surface(&mut base, colorimeter.observer())?;
         let kind = args.method.method.unwrap_or(MethodKind::Tetra);
-        let recipe = args.method.recipe(kind, space);
+        let recipe = args.method.recipe(kind, space)?;
         (mode, kind, cross_validate(&base, &colorimeter, &cv, &recipe)?)
     } else {
         let mut refs = Vec::new();
         for path in &args.reference {
             refs.extend(read_spectra_csv(path)?.spectra);
+        }
+        if args.inside_cube {
+            refs.retain(|s| tetraspec::eval::in_cube(&colorimeter, space, s));
         }
         let method = args.method.build(&colorimeter, &args.base, space)?;
         let names: Vec<String> = args.reference.iter().map(|p| p.display().to_string()).collect();
@@ -79,6 +100,23 @@ pub fn run(args: Args) -> Result<()> {
         (format!("reference {}", names.join(", ")), method.kind(), evaluate(method.as_ref(), &refs)?)
     };
     let report = errors.report();
+    let ramps = Ramps {
+        space,
+        segments: args.ramps,
+        steps: args.ramp_steps,
+        seed: args.ramp_seed,
+        ..Ramps::default()
+    };
+    if ramps.segments > 10_000 || !(1..=100_000).contains(&ramps.steps) {
+        bail!("--ramps must be at most 10000 and --ramp-steps from 1 to 100000");
+    }
+    let smooth = if ramps.segments > 0 {
+        // Along the ramps the method is built on the whole base set.
+        let method = args.method.build(&colorimeter, &args.base, space)?;
+        Some(smoothness(method.as_ref(), &ramps)?.summary())
+    } else {
+        None
+    };
     let coverage: Vec<(String, Coverage)> = if args.coverage {
         let up = args.base.upsampler(&colorimeter)?;
         RgbSpace::ALL.iter().map(|&s| (s.name().to_string(), cube_coverage(&up, s, 17))).collect()
@@ -92,12 +130,23 @@ pub fn run(args: Args) -> Result<()> {
             coverage.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
         outln!(
             "{}",
-            serde_json::to_string_pretty(
-                &json!({ "mode": mode, "setup": setup, "method": kind.name(), "report": report, "cube_coverage": cov })
-            )?
+            serde_json::to_string_pretty(&json!({
+                "mode": mode,
+                "setup": setup,
+                "method": kind.name(),
+                "report": report,
+                "smoothness": smooth.as_ref().map(|s| json!({
+                    "ramps": describe_ramps(&ramps),
+                    "summary": s,
+                })),
+                "cube_coverage": cov,
+            }))?
         );
     } else {
         print_table(&mode, &setup, &report);
+        if let Some(s) = &smooth {
+            print_smoothness(&ramps, s);
+        }
         if !coverage.is_empty() {
             outln!();
             outln!("unit cube (17^3 grid)   in hull   realisable   max dE2000 of realisable mapped");
@@ -136,4 +185,26 @@ fn print_table(mode: &str, setup: &str, r: &Report) {
             r.step_rmse_median[step]
         );
     }
+}
+
+/// The ramps in words.
+pub fn describe_ramps(r: &Ramps) -> String {
+    format!(
+        "{} segments of {} steps between random points of [{}, {}]^3 of linear {}, seed {}",
+        r.segments, r.steps, r.range[0], r.range[1], r.space, r.seed
+    )
+}
+
+fn print_smoothness(ramps: &Ramps, s: &Smoothness) {
+    outln!();
+    outln!("smoothness: {} ({} steps)", describe_ramps(ramps), s.steps);
+    outln!("{:<24} {:>10} {:>10} {:>10}", "", "median", "p99", "max");
+    let row = |name: &str, t: &Tail| outln!("{name:<24} {:>10.4} {:>10.4} {:>10.4}", t.median, t.p99, t.max);
+    row("step dE2000 (own)", &s.own_de2000);
+    row("step dE2000 under A", &s.a_de2000);
+    row("step dE2000 under F11", &s.f11_de2000);
+    row("largest spectral jump", &s.spectral_jump);
+    outln!("steps between two steps of the method: {}", s.switches);
+    let answered: Vec<String> = s.answered.iter().map(|(k, v)| format!("{k} {v}")).collect();
+    outln!("ramp colours answered by: {}", answered.join(", "));
 }

@@ -10,6 +10,7 @@ use clap::builder::{PossibleValuesParser, TypedValueParser};
 use tetraspec::cie::Colorimeter;
 use tetraspec::color::RgbSpace;
 use tetraspec::construct::Upsampler;
+use tetraspec::maxent::Options as MaxentOptions;
 use tetraspec::methods::{Method, MethodKind, Recipe};
 use tetraspec::tables::{self, Expected, SigmoidTable};
 
@@ -23,8 +24,9 @@ pub fn method_parser() -> impl TypedValueParser<Value = MethodKind> {
 /// Choice of method and table.
 #[derive(Args, Clone, Debug)]
 pub struct MethodArgs {
-    /// How spectra are made: tetra (direct construction), grid (table of constructions) or
-    /// sigmoid (Jakob-Hanika 2019) [default: tetra, or the kind of the --table file].
+    /// How spectra are made: tetra (the paper's construction), maxent (maximum-entropy blend
+    /// of measured neighbours: smooth in the colour), grid (table of constructions) or sigmoid
+    /// (Jakob-Hanika 2019) [default: tetra, or the kind of the --table file].
     #[arg(long, value_parser = method_parser(), value_name = "METHOD")]
     pub method: Option<MethodKind>,
     /// A table file from `tetraspec bake` (a grid or a sigmoid table); the file's kind decides
@@ -34,20 +36,29 @@ pub struct MethodArgs {
     /// Nodes per axis of a grid baked in memory.
     #[arg(long, value_name = "N", default_value_t = tables::grid::DEFAULT_RESOLUTION)]
     pub grid_resolution: usize,
+    /// The direct method whose constructions a grid baked in memory holds [default: the
+    /// default direct method].
+    #[arg(long, value_parser = method_parser(), value_name = "METHOD")]
+    pub grid_construction: Option<MethodKind>,
     /// Nodes per axis of a sigmoid table baked in memory.
     #[arg(long, value_name = "N", default_value_t = SigmoidTable::DEFAULT_RESOLUTION)]
     pub sigmoid_resolution: usize,
+    #[command(flatten)]
+    pub maxent: MaxentArgs,
 }
 
 impl MethodArgs {
-    /// The recipe for `kind` with these resolutions, for tables over `space`.
-    pub fn recipe(&self, kind: MethodKind, space: RgbSpace) -> Recipe {
-        Recipe {
+    /// The recipe for `kind` with these settings, for tables over `space`.
+    pub fn recipe(&self, kind: MethodKind, space: RgbSpace) -> Result<Recipe> {
+        let d = Recipe::new(kind);
+        Ok(Recipe {
             space,
             grid_resolution: self.grid_resolution,
+            grid_nodes: self.grid_construction.unwrap_or(d.grid_nodes),
             sigmoid_resolution: self.sigmoid_resolution,
-            ..Recipe::new(kind)
-        }
+            maxent: self.maxent.options()?,
+            ..d
+        })
     }
 
     /// The method for colours under `colorimeter` and RGB of `space`: the `--table` file, or
@@ -59,7 +70,7 @@ impl MethodArgs {
         space: RgbSpace,
     ) -> Result<Arc<dyn Method>> {
         let Some(path) = &self.table else {
-            let recipe = self.recipe(self.method.unwrap_or(MethodKind::Tetra), space);
+            let recipe = self.recipe(self.method.unwrap_or(MethodKind::Tetra), space)?;
             let up = shared_upsampler(&[recipe.kind], colorimeter, base)?;
             return Ok(recipe.build(colorimeter, given(&up))?);
         };
@@ -75,6 +86,63 @@ impl MethodArgs {
         let expected = Expected { kind: self.method, space: Some(space), base_fingerprint };
         let table = tables::read(path, colorimeter, &expected).map_err(with_hint)?;
         Ok(table.into_method())
+    }
+}
+
+/// The settings of the maximum-entropy blend (`maxent`), each the library's default unless
+/// given.
+#[derive(Args, Clone, Debug, Default)]
+pub struct MaxentArgs {
+    /// maxent: where distances are taken (xyz, lab or a linear RGB space).
+    #[arg(long, value_name = "SPACE")]
+    pub maxent_space: Option<String>,
+    /// maxent: the neighbour count k that sets the radius.
+    #[arg(long, value_name = "K")]
+    pub neighbours: Option<usize>,
+    /// maxent: the radius factor c (radius = c times the scale).
+    #[arg(long, value_name = "C")]
+    pub radius: Option<f64>,
+    /// maxent: how the radius's scale is found: kth (the k-th nearest distance) or smooth (a
+    /// smooth neighbour count).
+    #[arg(long, value_name = "RULE")]
+    pub radius_scale: Option<String>,
+    /// maxent: the prior kernel: triweight, biweight or smooth:A.
+    #[arg(long, value_name = "KERNEL")]
+    pub kernel: Option<String>,
+    /// maxent: the prior factor of the synthetic surface spectra (0: only when widened).
+    #[arg(long, value_name = "T")]
+    pub surface_weight: Option<f64>,
+    /// maxent: the neighbour count of the surface spectra's radius.
+    #[arg(long, value_name = "K")]
+    pub surface_neighbours: Option<usize>,
+    /// maxent: the radius factor of the surface spectra.
+    #[arg(long, value_name = "C")]
+    pub surface_radius: Option<f64>,
+    /// maxent: blend every N-th of the synthetic surface spectra (1: all).
+    #[arg(long, value_name = "N")]
+    pub surface_stride: Option<usize>,
+    /// maxent: whether the Bouguer spectra are blended (true or false).
+    #[arg(long, value_name = "BOOL")]
+    pub blend_bouguer: Option<bool>,
+}
+
+impl MaxentArgs {
+    /// The options: the library's defaults for what is not given.
+    pub fn options(&self) -> Result<MaxentOptions> {
+        let d = MaxentOptions::default();
+        Ok(MaxentOptions {
+            space: self.maxent_space.as_deref().map(str::parse).transpose()?.unwrap_or(d.space),
+            neighbours: self.neighbours.unwrap_or(d.neighbours),
+            radius: self.radius.unwrap_or(d.radius),
+            scale: self.radius_scale.as_deref().map(str::parse).transpose()?.unwrap_or(d.scale),
+            kernel: self.kernel.as_deref().map(str::parse).transpose()?.unwrap_or(d.kernel),
+            surface_weight: self.surface_weight.unwrap_or(d.surface_weight),
+            surface_neighbours: self.surface_neighbours.unwrap_or(d.surface_neighbours),
+            surface_radius: self.surface_radius.unwrap_or(d.surface_radius),
+            bouguer: self.blend_bouguer.unwrap_or(d.bouguer),
+            surface_stride: self.surface_stride.unwrap_or(d.surface_stride),
+            widen: d.widen,
+        })
     }
 }
 

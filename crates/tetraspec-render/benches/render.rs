@@ -1,7 +1,7 @@
 //! Samples per second on the Cornell box (Mitsuba 3's `cornell_box()`, scenes/cornell-box.toml),
 //! one thread, against a baseline measured in the same run: the same render testing every
 //! primitive for every ray instead of using the BVH. `tetraspec bench render` prints the same
-//! figures with the thread counts of the issue (and Mitsuba 3's figures for this machine).
+//! figures at 1, 2 and all threads (and Mitsuba 3's figures for this machine).
 
 use std::path::Path;
 

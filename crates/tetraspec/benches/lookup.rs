@@ -1,12 +1,15 @@
 //! Table lookups on the same random linear sRGB inputs, one thread: our grid of constructions
 //! against the Jakob-Hanika sigmoid table, which the grid should match or beat on each of the
-//! three lookups. `tetraspec bench lookup --json` prints the same figures.
+//! three lookups (`tetraspec bench lookup --json` prints the same figures); bakes of a 16^3 grid
+//! of each direct method.
 
 use std::hint::black_box;
+use std::sync::Arc;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use tetraspec::color::RgbSpace;
 use tetraspec::construct::Upsampler;
+use tetraspec::maxent::{Maxent, Options};
 use tetraspec::methods::RgbToSpectrum;
 use tetraspec::random::SplitMix64;
 use tetraspec::spectrum::SAMPLES;
@@ -58,6 +61,11 @@ fn lookups(c: &mut Criterion) {
     let mut bake = c.benchmark_group("bake");
     bake.sample_size(10);
     bake.bench_function("grid_16", |b| b.iter(|| Grid::bake(&up, RgbSpace::Srgb, 16, &|_, _| {}).unwrap()));
+    // The maximum-entropy blend's target: a 16^3 grid of it in under a second.
+    let maxent = Maxent::new(Arc::new(up), Options::default()).unwrap();
+    bake.bench_function("grid_16_maxent", |b| {
+        b.iter(|| Grid::bake(&maxent, RgbSpace::Srgb, 16, &|_, _| {}).unwrap())
+    });
     bake.finish();
 }
 

@@ -173,6 +173,166 @@ pub fn evaluate(method: &dyn Method, references: &[Spectrum]) -> Result<Errors> 
     Ok(errors)
 }
 
+/// Seeded ramps of colours: straight segments between random points of `[lo, hi]^3` in a
+/// working space's linear RGB, each cut into equal steps. The smoothness of a method is how
+/// far the spectra of adjacent colours differ where their colours are close: a method whose
+/// spectra jump shows bands under other lights than the one they were matched under.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ramps {
+    /// The working space of the ramps' linear RGB.
+    pub space: RgbSpace,
+    /// Number of segments.
+    pub segments: usize,
+    /// Equal steps per segment (each segment has `steps + 1` colours).
+    pub steps: usize,
+    /// The range of every component of the segments' ends.
+    pub range: [f64; 2],
+    /// Seed of the ends.
+    pub seed: u64,
+}
+
+impl Default for Ramps {
+    /// 50 segments of 400 steps between random points of [0.1, 0.9]^3 of linear sRGB, seed 1.
+    fn default() -> Self {
+        Ramps { space: RgbSpace::Srgb, segments: 50, steps: 400, range: [0.1, 0.9], seed: 1 }
+    }
+}
+
+impl Ramps {
+    /// The segments' colours, as linear RGB, segment after segment.
+    pub fn colours(&self) -> Vec<Vec<[f64; 3]>> {
+        let mut rng = SplitMix64::new(self.seed);
+        let [lo, hi] = self.range;
+        let mut point = || [0; 3].map(|_| lo + (hi - lo) * rng.next_f64());
+        (0..self.segments)
+            .map(|_| {
+                let (a, b) = (point(), point());
+                (0..=self.steps)
+                    .map(|j| {
+                        let t = j as f64 / self.steps as f64;
+                        std::array::from_fn(|k| a[k] + t * (b[k] - a[k]))
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// Per adjacent pair of ramp colours: how far their spectra differ.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Steps {
+    /// CIEDE2000 between the two spectra's colours under illuminant A.
+    pub a: Vec<f64>,
+    /// The same under F11.
+    pub f11: Vec<f64>,
+    /// The same under the method's own illuminant (the colours' own step).
+    pub own: Vec<f64>,
+    /// The largest difference of the two spectra at any wavelength.
+    pub jump: Vec<f64>,
+    /// Whether the two were answered by different steps of the method.
+    pub switch: Vec<bool>,
+    /// How each colour of the ramps was answered.
+    pub provenance: Vec<Provenance>,
+}
+
+/// Median, 99th percentile and maximum of a sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Tail {
+    /// The median.
+    pub median: f64,
+    /// The 99th percentile (nearest rank).
+    pub p99: f64,
+    /// The largest value.
+    pub max: f64,
+}
+
+impl Tail {
+    /// Summarises `values` (NaN-free); all zero for an empty sample.
+    pub fn of(values: &[f64]) -> Self {
+        if values.is_empty() {
+            return Tail::default();
+        }
+        let mut v = values.to_vec();
+        v.sort_by(f64::total_cmp);
+        let rank = |q: f64| v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
+        Tail { median: Summary::of(&v).median, p99: rank(0.99), max: v[v.len() - 1] }
+    }
+}
+
+/// The summary of a method's smoothness along [`Ramps`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Smoothness {
+    /// Number of adjacent pairs.
+    pub steps: usize,
+    /// CIEDE2000 of a step under A.
+    pub a_de2000: Tail,
+    /// CIEDE2000 of a step under F11.
+    pub f11_de2000: Tail,
+    /// CIEDE2000 of a step under the method's own illuminant.
+    pub own_de2000: Tail,
+    /// The largest spectral difference of a step.
+    pub spectral_jump: Tail,
+    /// Steps whose two colours were answered by different steps of the method.
+    pub switches: usize,
+    /// The ramps' colours per step of the method ([`Provenance::step_name`]).
+    pub answered: BTreeMap<&'static str, usize>,
+}
+
+impl Steps {
+    /// The summary.
+    pub fn summary(&self) -> Smoothness {
+        Smoothness {
+            steps: self.a.len(),
+            a_de2000: Tail::of(&self.a),
+            f11_de2000: Tail::of(&self.f11),
+            own_de2000: Tail::of(&self.own),
+            spectral_jump: Tail::of(&self.jump),
+            switches: self.switch.iter().filter(|s| **s).count(),
+            answered: self.provenance.iter().fold(BTreeMap::new(), |mut m, p| {
+                *m.entry(p.step_name()).or_insert(0) += 1;
+                m
+            }),
+        }
+    }
+}
+
+/// Answers every colour of `ramps` with `method` and measures each step, whatever its status.
+pub fn smoothness(method: &dyn Method, ramps: &Ramps) -> Result<Steps> {
+    let colorimeter = method.colorimeter();
+    let meta = Metamerism::new(colorimeter)?;
+    let segments: Vec<Vec<(Spectrum, Provenance)>> = ramps
+        .colours()
+        .par_iter()
+        .map(|segment| {
+            segment
+                .iter()
+                .map(|&rgb| method.answer_rgb(ramps.space, rgb).map(|a| (a.spectrum, a.provenance)))
+                .collect::<Result<Vec<_>>>()
+        })
+        .collect::<Result<_>>()?;
+    let mut steps = Steps::default();
+    for segment in &segments {
+        steps.provenance.extend(segment.iter().map(|s| s.1));
+        for pair in segment.windows(2) {
+            let ((x, px), (y, py)) = (&pair[0], &pair[1]);
+            steps.a.push(Metamerism::de(&meta.a, x, y));
+            steps.f11.push(Metamerism::de(&meta.f11, x, y));
+            steps.own.push(Metamerism::de(colorimeter, x, y));
+            let jump = x.values().iter().zip(y.values()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            steps.jump.push(jump);
+            steps.switch.push(px != py);
+        }
+    }
+    Ok(steps)
+}
+
+/// Whether the colour of `s` under `colorimeter` lies in the unit cube of `space`'s linear RGB
+/// (to [`crate::tables::CUBE_TOLERANCE`]).
+pub fn in_cube(colorimeter: &Colorimeter, space: RgbSpace, s: &Spectrum) -> bool {
+    let rgb = colorimeter.xyz_to_rgb_color(space, colorimeter.xyz(s));
+    crate::tables::inside_cube(rgb.map(|v| v as f32))
+}
+
 /// How much of the unit cube of a linear RGB space the construction reaches.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Coverage {
@@ -221,11 +381,21 @@ pub struct CrossValidation {
     pub bouguer: Bouguer,
     /// Construction options.
     pub options: Options,
+    /// When given, only the measured spectra whose colours lie in the unit cube of this space's
+    /// linear RGB are reconstructed (they still train the other folds): the colours a table
+    /// over that cube answers without clamping.
+    pub inside: Option<RgbSpace>,
 }
 
 impl Default for CrossValidation {
     fn default() -> Self {
-        CrossValidation { folds: 5, seed: 1, bouguer: Bouguer::default(), options: Options::default() }
+        CrossValidation {
+            folds: 5,
+            seed: 1,
+            bouguer: Bouguer::default(),
+            options: Options::default(),
+            inside: None,
+        }
     }
 }
 
@@ -270,8 +440,13 @@ pub fn cross_validate_with(
         train.retain(|i| base.source(i).kind != SourceKind::Measured || fold_of(i) != k);
         let train = train.with_bouguer(&cv.bouguer);
         let up = Upsampler::new(train, colorimeter.clone(), cv.options.clone())?;
-        let test: Vec<Spectrum> =
-            measured.iter().filter(|&&i| fold_of(i) == k).map(|&i| base.spectrum(i).clone()).collect();
+        let test: Vec<Spectrum> = measured
+            .iter()
+            .filter(|&&i| fold_of(i) == k)
+            .map(|&i| base.spectrum(i))
+            .filter(|s| cv.inside.is_none_or(|space| in_cube(colorimeter, space, s)))
+            .cloned()
+            .collect();
         errors.extend(fold(up, &test)?);
     }
     Ok(errors)

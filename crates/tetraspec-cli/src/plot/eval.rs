@@ -1,7 +1,8 @@
 //! `tetraspec plot eval`: the distributions behind `tetraspec eval --reference`: for each
 //! method, box plots of the spectral RMSE (400-700 nm) and of the metamerism CIEDE2000 under
 //! illuminants A and F11 over the measured reflectances, from the same per-spectrum errors
-//! ([`tetraspec::eval::Errors`]) that `tetraspec eval` summarises.
+//! ([`tetraspec::eval::Errors`]) that `tetraspec eval` summarises, and of the steps along the
+//! smoothness ramps under A ([`tetraspec::eval::smoothness`]).
 
 use std::path::PathBuf;
 
@@ -10,7 +11,7 @@ use clap::Args as ClapArgs;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
-use tetraspec::eval::Errors;
+use tetraspec::eval::{Errors, Ramps, smoothness};
 use tetraspec::spectrum::read_spectra_csv;
 
 use super::CompareArgs;
@@ -23,9 +24,12 @@ pub struct Args {
     /// Measured reflectances to reconstruct (CSV, repeatable); they are not part of the base.
     #[arg(long, value_name = "FILE", required = true)]
     reference: Vec<PathBuf>,
-    /// RGB working space of the grid and sigmoid tables.
+    /// RGB working space of the grid and sigmoid tables, and of the smoothness ramps.
     #[arg(long, default_value = "srgb", value_name = "SPACE")]
     space: String,
+    /// Segments of the smoothness ramps, shown in a fourth panel (0: none).
+    #[arg(long, value_name = "N", default_value_t = 50)]
+    ramps: usize,
     #[command(flatten)]
     out: OutputArgs,
     #[command(flatten)]
@@ -113,10 +117,21 @@ where
     Ok(())
 }
 
+/// One panel: its title and a sample per method.
+struct Panel {
+    title: String,
+    samples: Vec<Vec<f64>>,
+}
+
 struct EvalFigure {
     title: String,
-    methods: Vec<(&'static str, Errors)>,
+    names: Vec<&'static str>,
+    panels: Vec<Panel>,
 }
+
+/// The most outliers drawn per box (evenly thinned, the largest always kept): a smoothness
+/// sample has tens of thousands of steps.
+const MAX_OUTLIERS: usize = 300;
 
 pub fn run(args: Args) -> Result<()> {
     args.out.check()?;
@@ -130,11 +145,31 @@ pub fn run(args: Args) -> Result<()> {
         bail!("--reference: no spectra in the files given");
     }
     let kinds = args.compare.kinds(&[MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid]);
-    let mut methods = Vec::new();
+    let ramps = Ramps { space, segments: args.ramps, ..Ramps::default() };
+    let mut errors = Vec::new();
+    let mut steps = Vec::new();
+    let mut names = Vec::new();
     for method in args.compare.methods(&kinds, &colorimeter, &args.base, space)? {
-        methods.push((method.kind().name(), tetraspec::eval::evaluate(method.as_ref(), &refs)?));
+        names.push(method.kind().name());
+        errors.push(tetraspec::eval::evaluate(method.as_ref(), &refs)?);
+        if ramps.segments > 0 {
+            steps.push(smoothness(method.as_ref(), &ramps)?.a);
+        }
     }
-    let names: Vec<String> = args
+    let mut panels: Vec<Panel> = MEASURES
+        .iter()
+        .map(|(title, values)| Panel {
+            title: title.to_string(),
+            samples: errors.iter().map(|e| values(e).to_vec()).collect(),
+        })
+        .collect();
+    if ramps.segments > 0 {
+        panels.push(Panel {
+            title: format!("ramp steps under A (dE2000, {} steps)", steps[0].len()),
+            samples: steps,
+        });
+    }
+    let files: Vec<String> = args
         .reference
         .iter()
         .map(|p| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned()))
@@ -142,16 +177,16 @@ pub fn run(args: Args) -> Result<()> {
     let title = format!(
         "{} reference spectra ({}), {} / {}; box: quartiles, whiskers: 1.5 IQR",
         refs.len(),
-        names.join(", "),
+        files.join(", "),
         colorimeter.illuminant().name(),
         colorimeter.observer()
     );
-    style::save(&EvalFigure { title, methods }, &args.out)
+    style::save(&EvalFigure { title, names, panels }, &args.out)
 }
 
 impl Figure for EvalFigure {
     fn default_size(&self) -> (u32, u32) {
-        (1500, 560)
+        (375 * self.panels.len() as u32, 560)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
@@ -159,18 +194,16 @@ impl Figure for EvalFigure {
         DB::ErrorType: 'static,
     {
         let root = root.titled(&self.title, style::title_font()).map_err(drawing)?;
-        let panels = root.split_evenly((1, MEASURES.len()));
-        let names: Vec<&str> = self.methods.iter().map(|m| m.0).collect();
-        for ((title, values), area) in MEASURES.iter().zip(&panels) {
-            let samples: Vec<Vec<f64>> = self
-                .methods
-                .iter()
-                .map(|(_, e)| values(e).iter().copied().filter(|v| v.is_finite()).collect())
-                .collect();
+        let areas = root.split_evenly((1, self.panels.len()));
+        let names = &self.names;
+        for (panel, area) in self.panels.iter().zip(&areas) {
+            let title = panel.title.as_str();
+            let samples: Vec<Vec<f64>> =
+                panel.samples.iter().map(|v| v.iter().copied().filter(|v| v.is_finite()).collect()).collect();
             let top = samples.iter().flatten().copied().fold(0.0f64, f64::max).max(1e-9) * 1.08;
             let n = names.len();
             let mut chart = ChartBuilder::on(area)
-                .caption(*title, style::label_font())
+                .caption(title, style::label_font())
                 .margin(12)
                 .x_label_area_size(35)
                 .y_label_area_size(55)
@@ -191,7 +224,12 @@ impl Figure for EvalFigure {
                 .draw()
                 .map_err(drawing)?;
             for (k, sample) in samples.iter().enumerate() {
-                if let Some(b) = BoxStats::of(sample) {
+                if let Some(mut b) = BoxStats::of(sample) {
+                    if b.outliers.len() > MAX_OUTLIERS {
+                        let top = b.outliers.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        b.outliers = style::thin(std::mem::take(&mut b.outliers), MAX_OUTLIERS);
+                        b.outliers.push(top);
+                    }
                     draw_box(&mut chart, k as f64, &b, palette(k))?;
                 }
             }

@@ -10,21 +10,17 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::Args as ClapArgs;
-use glam::DMat3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use tetraspec::cie::{Colorimeter, Illuminant};
-use tetraspec::color::{RgbSpace, Xyz, bradford, delta_e2000};
+use tetraspec::color::delta_e2000;
 use tetraspec::spectrum::{Spectrum, read_spectra_csv};
 
 use super::CompareArgs;
-use super::style::{self, Figure, OutputArgs, drawing};
+use super::style::{self, Figure, LIGHTS, Light, OutputArgs, drawing};
 use crate::colours::{ColourArgs, Query};
 use crate::common::{BaseArgs, ViewingArgs};
 use tetraspec::methods::MethodKind;
 
-/// The lights the swatches are shown under.
-const LIGHTS: [&str; 3] = ["D65", "A", "F11"];
 /// Most rows one figure holds.
 const MAX_ROWS: usize = 24;
 
@@ -62,12 +58,6 @@ struct MetamerFigure {
     rows: Vec<Row>,
 }
 
-/// A light: its colorimeter and the adaptation of its colours to D65.
-struct Light {
-    colorimeter: Colorimeter,
-    adapt: DMat3,
-}
-
 pub fn run(args: Args) -> Result<()> {
     args.out.check()?;
     if args.reference.is_none() && args.limit.is_some() {
@@ -99,14 +89,7 @@ pub fn run(args: Args) -> Result<()> {
     let space = args.colours.space()?;
     let kinds = args.compare.kinds(&[MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid]);
     let methods = args.compare.methods(&kinds, &colorimeter, &args.base, space)?;
-    let d65 = RgbSpace::Srgb.nominal_white();
-    let lights = LIGHTS
-        .iter()
-        .map(|name| {
-            let c = Colorimeter::new(Illuminant::named(name)?, colorimeter.observer())?;
-            Ok(Light { adapt: bradford(c.white(), d65), colorimeter: c })
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let lights = Light::all(colorimeter.observer())?;
     let mut rows = Vec::new();
     for (q, m) in queries.iter().zip(&measured) {
         let mut spectra: Vec<Spectrum> = m.iter().cloned().collect();
@@ -118,18 +101,9 @@ pub fn run(args: Args) -> Result<()> {
             .map(|s| {
                 std::array::from_fn(|l| {
                     let light = &lights[l];
-                    let xyz = light.colorimeter.xyz(s);
-                    let de = m.as_ref().map(|m| {
-                        let c = &light.colorimeter;
-                        delta_e2000(c.lab(c.xyz(m)), c.lab(xyz))
-                    });
-                    (
-                        style::display_color(
-                            Xyz::from(light.adapt * xyz.to_vec3()),
-                            RgbSpace::Srgb.nominal_xyz_to_rgb(),
-                        ),
-                        de,
-                    )
+                    let c = &light.colorimeter;
+                    let de = m.as_ref().map(|m| delta_e2000(c.lab(c.xyz(m)), c.lab(c.xyz(s))));
+                    (light.swatch(s), de)
                 })
             })
             .collect();

@@ -5,11 +5,13 @@
 //! - `gamut`: the xy (or u'v') chromaticity diagram with the base colours (Fig. 1b, 1c);
 //! - `tetra`: the octant neighbours and the chosen tetrahedron around P (Fig. 3a);
 //! - `eval`: box plots of spectral and metamerism errors per method;
-//! - `metamers`: swatches under D65, A and F11.
+//! - `metamers`: swatches under D65, A and F11;
+//! - `ramp`: a ramp of colours as swatch strips per method under D65, A and F11.
 
 mod eval;
 mod gamut;
 mod metamers;
+mod ramp;
 mod spectrum;
 mod style;
 mod tetra;
@@ -25,7 +27,7 @@ use tetraspec::tables::SigmoidTable;
 use tetraspec::tables::grid::DEFAULT_RESOLUTION;
 
 use crate::common::BaseArgs;
-use crate::method::{given, method_parser, shared_upsampler};
+use crate::method::{MaxentArgs, given, method_parser, shared_upsampler};
 
 /// `tetraspec plot`.
 #[derive(ClapArgs)]
@@ -50,6 +52,9 @@ enum PlotCommand {
     Eval(eval::Args),
     /// Swatches under D65, A and F11 of measured spectra and each method's construction.
     Metamers(metamers::Args),
+    /// A ramp from one colour to another as swatch strips per method under D65, A and F11:
+    /// banding made visible.
+    Ramp(ramp::Args),
 }
 
 /// Runs `tetraspec plot ...`.
@@ -60,13 +65,14 @@ pub fn run(args: Args) -> Result<()> {
         PlotCommand::Tetra(a) => tetra::run(a),
         PlotCommand::Eval(a) => eval::run(a),
         PlotCommand::Metamers(a) => metamers::run(a),
+        PlotCommand::Ramp(a) => ramp::run(a),
     }
 }
 
 /// The methods a plot compares, and the resolution of the tables baked for them.
 #[derive(ClapArgs, Clone, Debug)]
 pub struct CompareArgs {
-    /// Methods to compare, comma separated or repeated: tetra, grid, sigmoid.
+    /// Methods to compare, comma separated or repeated: maxent, tetra, grid, sigmoid.
     #[arg(long = "method", value_parser = method_parser(), value_delimiter = ',', value_name = "METHOD,...")]
     pub methods: Vec<MethodKind>,
     /// Nodes per axis of the grid baked for the grid method.
@@ -75,6 +81,8 @@ pub struct CompareArgs {
     /// Nodes per axis of the sigmoid table baked for the sigmoid method.
     #[arg(long, value_name = "N", default_value_t = SigmoidTable::DEFAULT_RESOLUTION)]
     pub sigmoid_resolution: usize,
+    #[command(flatten)]
+    pub maxent: MaxentArgs,
 }
 
 impl CompareArgs {
@@ -107,6 +115,7 @@ impl CompareArgs {
                     space,
                     grid_resolution: self.grid_resolution,
                     sigmoid_resolution: self.sigmoid_resolution,
+                    maxent: self.maxent.options()?,
                     ..Recipe::new(kind)
                 };
                 Ok(recipe.build(colorimeter, given(&up))?)

@@ -184,6 +184,39 @@ pub fn display_color(xyz: Xyz, xyz_to_srgb: glam::DMat3) -> RGBColor {
     RGBColor(r, g, b)
 }
 
+/// The lights under which metamers and ramps are shown: where spectra that match under the
+/// viewing illuminant can differ.
+pub const LIGHTS: [&str; 3] = ["D65", "A", "F11"];
+
+/// A light a spectrum is shown under: its colorimeter (the viewing observer) and the Bradford
+/// adaptation of its colours to D65, as an eye adapted to the light sees them.
+pub struct Light {
+    /// The light's colorimeter.
+    pub colorimeter: tetraspec::cie::Colorimeter,
+    adapt: glam::DMat3,
+}
+
+impl Light {
+    /// [`LIGHTS`] for `observer`.
+    pub fn all(observer: Observer) -> Result<Vec<Light>> {
+        let d65 = RgbSpace::Srgb.nominal_white();
+        LIGHTS
+            .iter()
+            .map(|name| {
+                let illuminant = tetraspec::cie::Illuminant::named(name)?;
+                let c = tetraspec::cie::Colorimeter::new(illuminant, observer)?;
+                Ok(Light { adapt: tetraspec::color::bradford(c.white(), d65), colorimeter: c })
+            })
+            .collect()
+    }
+
+    /// The display colour of `spectrum` under this light, adapted to D65.
+    pub fn swatch(&self, spectrum: &tetraspec::spectrum::Spectrum) -> RGBColor {
+        let xyz = self.colorimeter.xyz(spectrum);
+        display_color(Xyz::from(self.adapt * xyz.to_vec3()), RgbSpace::Srgb.nominal_xyz_to_rgb())
+    }
+}
+
 /// The colour of monochromatic light at sample `i` of the canonical grid, normalised to the
 /// brightest displayable, for wavelength strips.
 pub fn wavelength_color(observer: Observer, i: usize) -> RGBColor {

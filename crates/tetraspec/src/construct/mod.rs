@@ -45,7 +45,7 @@
 //! of thousands of colours), so it is never done implicitly.
 
 pub mod index;
-mod packed;
+pub(crate) mod packed;
 mod result;
 pub mod simplex;
 mod space;
@@ -67,7 +67,7 @@ use crate::methods::{Answer, Contribution, DirectRgb, Method, MethodKind, Proven
 use crate::random::SplitMix64;
 use index::OctantIndex;
 use packed::PackedSpectra;
-use space::SpaceMap;
+pub(crate) use space::SpaceMap;
 use tetra::{ALTERNATE_TETRAHEDRA, Corner, PAPER_TETRAHEDRA};
 
 /// Settings of an [`Upsampler`].
@@ -203,6 +203,11 @@ impl Upsampler {
 
     fn tiers(&self) -> impl Iterator<Item = &Tier> {
         self.measured.iter().chain(&self.surface)
+    }
+
+    /// The base spectra at single precision, for blending.
+    pub(crate) fn packed(&self) -> &PackedSpectra {
+        &self.packed
     }
 
     /// The base set.

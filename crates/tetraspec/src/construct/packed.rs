@@ -14,35 +14,72 @@ use crate::spectrum::SAMPLES;
 
 /// The spectra of a base set at single precision, for blending.
 #[derive(Clone, Debug)]
-pub(super) struct PackedSpectra {
+pub(crate) struct PackedSpectra {
     spectra: Vec<[f32; SAMPLES]>,
 }
 
 impl PackedSpectra {
     /// The spectra of `base`, which must already be rounded to single precision (so that the
     /// packing loses nothing).
-    pub(super) fn new(base: &BaseSet) -> Self {
+    pub(crate) fn new(base: &BaseSet) -> Self {
         PackedSpectra { spectra: base.spectra().iter().map(|s| s.values().map(|v| v as f32)).collect() }
     }
 
     /// `out = sum_j w_j R_j` over `blend`, in double precision, clamped to [0, 1] (the weights
     /// sum to 1 only to rounding; the clamp absorbs the last ulp).
     #[inline]
-    pub(super) fn blend_into(&self, blend: &[Contribution], out: &mut [f64; SAMPLES]) {
+    pub(crate) fn blend_into(&self, blend: &[Contribution], out: &mut [f64; SAMPLES]) {
         // The spectra are rarely in cache: ask for all their lines at once, so that the misses
-        // overlap instead of coming one spectrum after the other.
-        for v in blend {
-            prefetch(&self.spectra[v.index]);
-        }
-        out.fill(0.0);
-        for v in blend {
-            for (o, &s) in out.iter_mut().zip(&self.spectra[v.index]) {
-                *o += v.weight * f64::from(s);
+        // overlap instead of coming one spectrum after the other. (A blend of many, a hundred
+        // or so, streams through them, and the hardware's own prefetching keeps up.)
+        if blend.len() <= 8 {
+            for v in blend {
+                prefetch(&self.spectra[v.index]);
+            }
+        } else {
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU has the features the function is compiled for.
+                unsafe { self.sum_avx2(blend, out) };
+                return clamp(out);
             }
         }
-        for o in out.iter_mut() {
-            *o = o.clamp(0.0, 1.0);
+        self.sum(blend, out);
+        clamp(out);
+    }
+
+    /// `out = sum_j w_j R_j`.
+    #[inline(always)]
+    fn sum(&self, blend: &[Contribution], out: &mut [f64; SAMPLES]) {
+        out.fill(0.0);
+        for v in blend {
+            let spectrum = &self.spectra[v.index];
+            for i in 0..SAMPLES {
+                out[i] += v.weight * f64::from(spectrum[i]);
+            }
         }
+    }
+
+    /// [`PackedSpectra::sum`] with four lanes and fused multiply-adds, for the large blends
+    /// of the maximum-entropy construction (the last bits may differ from the plain sum's).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn sum_avx2(&self, blend: &[Contribution], out: &mut [f64; SAMPLES]) {
+        out.fill(0.0);
+        for v in blend {
+            let spectrum = &self.spectra[v.index];
+            for i in 0..SAMPLES {
+                out[i] = v.weight.mul_add(f64::from(spectrum[i]), out[i]);
+            }
+        }
+    }
+}
+
+/// Clamps a blend to [0, 1]: its weights sum to 1 only to rounding, and the clamp absorbs the
+/// last ulp.
+fn clamp(out: &mut [f64; SAMPLES]) {
+    for o in out.iter_mut() {
+        *o = o.clamp(0.0, 1.0);
     }
 }
 

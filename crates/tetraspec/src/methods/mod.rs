@@ -4,6 +4,8 @@
 //!
 //! The methods ([`MethodKind`]):
 //!
+//! - `maxent`, [`crate::maxent::Maxent`]: the maximum-entropy blend of measured neighbours
+//!   (exact, smooth in the colour, blends about a hundred measured spectra);
 //! - `tetra`, [`crate::construct::Upsampler`]: the paper's construction (exact, a few
 //!   microseconds, blends up to four measured spectra);
 //! - `grid`, [`crate::tables::Grid`]: a table of a direct method's constructions over the RGB
@@ -61,6 +63,8 @@ use crate::tables::{Grid, SigmoidTable, Table};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MethodKind {
+    /// The maximum-entropy blend of measured neighbours.
+    Maxent,
     /// The paper's direct tetrahedral construction.
     Tetra,
     /// A grid table of a direct method's constructions.
@@ -71,11 +75,13 @@ pub enum MethodKind {
 
 impl MethodKind {
     /// Every method, in the order the command line lists them.
-    pub const ALL: [MethodKind; 3] = [MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid];
+    pub const ALL: [MethodKind; 4] =
+        [MethodKind::Maxent, MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid];
 
     /// The name the command line takes and reports print.
     pub const fn name(self) -> &'static str {
         match self {
+            MethodKind::Maxent => "maxent",
             MethodKind::Tetra => "tetra",
             MethodKind::Grid => "grid",
             MethodKind::Sigmoid => "sigmoid",
@@ -155,6 +161,8 @@ pub enum TableInput {
 /// How an answer was made: the method, and its step or how a table met the input.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Provenance {
+    /// The maximum-entropy blend, and the step that answered.
+    Maxent(crate::maxent::Step),
     /// The tetrahedral construction, and the step of its chain that answered.
     Tetra(Step),
     /// A grid table whose nodes the direct method `nodes` made.
@@ -175,6 +183,7 @@ impl Provenance {
     /// The method that answered.
     pub const fn method(self) -> MethodKind {
         match self {
+            Provenance::Maxent(_) => MethodKind::Maxent,
             Provenance::Tetra(_) => MethodKind::Tetra,
             Provenance::Grid { .. } => MethodKind::Grid,
             Provenance::Sigmoid { .. } => MethodKind::Sigmoid,
@@ -184,6 +193,7 @@ impl Provenance {
     /// The status this provenance gives an answer.
     pub const fn status(self) -> Status {
         match self {
+            Provenance::Maxent(step) => step.status(),
             Provenance::Tetra(step) => step.status(),
             Provenance::Grid { input: TableInput::Inside, .. } => Status::Exact,
             Provenance::Sigmoid { input: TableInput::Inside } => Status::Fitted,
@@ -196,6 +206,7 @@ impl Provenance {
     /// `sigmoid`, `sigmoid-clamped`).
     pub const fn step_name(self) -> &'static str {
         match self {
+            Provenance::Maxent(step) => step.name(),
             Provenance::Tetra(step) => step.name(),
             Provenance::Grid { input: TableInput::Inside, .. } => "grid",
             Provenance::Grid { input: TableInput::MappedCell, .. } => "grid-mapped-cell",
@@ -410,6 +421,8 @@ pub struct Recipe {
     pub grid_nodes: MethodKind,
     /// Nodes per axis of a sigmoid table.
     pub sigmoid_resolution: usize,
+    /// The settings of the maximum-entropy blend.
+    pub maxent: crate::maxent::Options,
 }
 
 impl Recipe {
@@ -422,6 +435,7 @@ impl Recipe {
             grid_resolution: crate::tables::grid::DEFAULT_RESOLUTION,
             grid_nodes: MethodKind::Tetra,
             sigmoid_resolution: SigmoidTable::DEFAULT_RESOLUTION,
+            maxent: crate::maxent::Options::default(),
         }
     }
 
@@ -434,6 +448,9 @@ impl Recipe {
         upsampler: impl FnOnce() -> Result<Arc<Upsampler>>,
     ) -> Result<Arc<dyn Method>> {
         match self.kind {
+            MethodKind::Maxent => {
+                Ok(Arc::new(crate::maxent::Maxent::new(upsampler()?, self.maxent.clone())?))
+            }
             MethodKind::Tetra => Ok(upsampler()?),
             MethodKind::Grid | MethodKind::Sigmoid => {
                 Ok(self.table(colorimeter, upsampler, &|_, _| {})?.into_method())

@@ -304,6 +304,44 @@ impl OctantIndex {
     }
 }
 
+impl OctantIndex {
+    /// Appends to `out` every point closer to `p` than `sqrt(r2)` (squared distance below
+    /// `r2`), as (position, squared distance), in no particular order: positions are the
+    /// index's own order ([`OctantIndex::original_index`] maps them back), in which nearby
+    /// points lie together, so a caller's data kept in that order is read with few misses.
+    pub fn within(&self, p: DVec3, r2: f64, out: &mut Vec<(u32, f64)>) {
+        if self.points.is_empty()
+            || box_dist2(&self.bounds, p).partial_cmp(&r2) != Some(std::cmp::Ordering::Less)
+        {
+            return;
+        }
+        let mut stack = [0u32; 64];
+        stack[0] = self.root;
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let child = stack[top];
+            if child & LEAF_BIT != 0 {
+                let leaf = &self.leaves[(child & !LEAF_BIT) as usize];
+                for j in leaf.start..leaf.end {
+                    let d2 = p.distance_squared(self.points[j as usize]);
+                    if d2 < r2 {
+                        out.push((j, d2));
+                    }
+                }
+                continue;
+            }
+            let node = &self.nodes[child as usize];
+            for side in 0..2 {
+                if box_dist2(&node.boxes[side], p) < r2 {
+                    stack[top] = node.children[side];
+                    top += 1;
+                }
+            }
+        }
+    }
+}
+
 /// The nearest point in each octant by scanning every point: the reference for tests and
 /// benchmarks.
 pub fn octant_nearest_brute_force(points: &[DVec3], p: DVec3) -> [Option<OctantHit>; 8] {
@@ -514,6 +552,31 @@ mod tests {
             let d: Vec<f64> = got.iter().map(|e| e.1).collect();
             assert_eq!(d, all[..17]);
         }
+    }
+
+    #[test]
+    fn points_within_a_radius_equal_a_scan() {
+        let points = random_points(3000, 9);
+        let index = OctantIndex::new(points.clone());
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(10);
+        for _ in 0..300 {
+            let p = DVec3::new(rng.random(), rng.random(), rng.random());
+            let r2 = rng.random_range(0.0..0.05);
+            let mut got = Vec::new();
+            index.within(p, r2, &mut got);
+            got.iter_mut().for_each(|e| e.0 = index.original_index(e.0));
+            got.sort_by_key(|e| e.0);
+            let want: Vec<(u32, f64)> = points
+                .iter()
+                .enumerate()
+                .map(|(i, q)| (i as u32, p.distance_squared(*q)))
+                .filter(|e| e.1 < r2)
+                .collect();
+            assert_eq!(got, want);
+        }
+        let mut none = Vec::new();
+        index.within(DVec3::splat(9.0), 0.01, &mut none);
+        assert!(none.is_empty());
     }
 
     #[test]

@@ -1,0 +1,477 @@
+//! The maximum-entropy weights of a blend, found through their convex dual.
+//!
+//! Given colours `x_i` with prior weights `pi_i > 0` and a target `x`, the blend closest to the
+//! prior in relative entropy among those with colour `x`,
+//!
+//! ```text
+//! minimise  sum_i w_i log(w_i / pi_i)   subject to   sum_i w_i = 1,  sum_i w_i x_i = x,
+//! ```
+//!
+//! has the weights `w_i = pi_i exp(lambda . d_i) / Z` with `d_i = x_i - x` and
+//! `Z = sum_i pi_i exp(lambda . d_i)`, where `lambda` minimises the convex dual
+//!
+//! ```text
+//! f(lambda) = log sum_i pi_i exp(lambda . d_i),
+//! grad f   = sum_i w_i d_i                       (the colour error of the blend),
+//! hess f   = sum_i w_i d_i d_i^T - grad grad^T   (the weighted covariance of the d_i).
+//! ```
+//!
+//! A minimiser exists exactly when `x` lies strictly inside the convex hull of the `x_i`;
+//! otherwise `f` decreases without bound along a direction that separates `x` from them.
+//!
+//! Newton's method from `lambda = 0` converges in a few steps: damped by a backtracking
+//! (Armijo) line search while the Newton decrement `g^T H^-1 g` is large, with full steps once
+//! it is small (there the change of `f` is below its rounding, and a line search on `f` would
+//! stall). It stops when the colour error is below the tolerance, so that the blend's colour
+//! is exact to rounding, and gives up, reporting no solution, when the Hessian is singular
+//! (the colours are coplanar), the step cannot decrease `f`, `f` falls below
+//! `log min_i pi_i` (impossible with a minimiser: `f(lambda*)` is `log sum pi` less a relative
+//! entropy of at most `log (sum pi / min pi)`, so `x` is outside the hull), or the iterations
+//! run out.
+//!
+//! Each step computes `f`, the gradient and the Hessian together, with the exponentials
+//! shifted by the largest `lambda . d_i` (so that none overflows) and evaluated by [`exp`], a
+//! polynomial the compiler vectorises, accurate to a few units in the last place. The weights the solver returns are the ones its colour error
+//! was measured with, so the blend's colour is exact whatever the exponential's last bits.
+
+use glam::{DMat3, DVec3};
+
+/// Newton iterations before giving up.
+const MAX_ITERATIONS: usize = 60;
+/// Halvings of the step in one line search before giving up.
+const MAX_HALVINGS: usize = 40;
+/// Armijo's sufficient-decrease constant.
+const ARMIJO: f64 = 1e-4;
+/// Below this Newton decrement, full steps are taken.
+const PURE_NEWTON: f64 = 1e-6;
+
+/// The colours of one blend: offsets `d_i = x_i - x` by component, and prior weights.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Problem {
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    dz: Vec<f64>,
+    prior: Vec<f64>,
+}
+
+impl Problem {
+    /// Empties the problem, keeping its memory.
+    pub fn clear(&mut self) {
+        self.truncate(0);
+    }
+
+    /// Adds a colour at offset `d` from the target with prior weight `prior` (positive).
+    pub fn push(&mut self, d: DVec3, prior: f64) {
+        self.dx.push(d.x);
+        self.dy.push(d.y);
+        self.dz.push(d.z);
+        self.prior.push(prior);
+    }
+
+    /// Number of colours.
+    pub fn len(&self) -> usize {
+        self.prior.len()
+    }
+
+    /// Whether there is no colour.
+    pub fn is_empty(&self) -> bool {
+        self.prior.is_empty()
+    }
+
+    /// Keeps the first `n` colours.
+    pub fn truncate(&mut self, n: usize) {
+        self.dx.truncate(n);
+        self.dy.truncate(n);
+        self.dz.truncate(n);
+        self.prior.truncate(n);
+    }
+
+    /// The dual of the first `n` colours and its derivatives at `lambda`; the unnormalised
+    /// weights go to `exps`. With
+    /// AVX2 and FMA, detected at run time, four lanes and fused multiply-adds; the SSE2
+    /// baseline otherwise (the last bits of the results may differ between the two).
+    fn evaluate(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has the features the function is compiled for.
+            return unsafe { self.evaluate_avx2(n, lambda, exps) };
+        }
+        self.evaluate_with::<false>(n, lambda, exps)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn evaluate_avx2(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
+        self.evaluate_with::<true>(n, lambda, exps)
+    }
+
+    #[inline(always)]
+    fn evaluate_with<const FMA: bool>(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
+        let (dx, dy, dz, prior) = (&self.dx[..n], &self.dy[..n], &self.dz[..n], &self.prior[..n]);
+        // Plain loops over lanes, no closures: a closure is compiled apart from this
+        // function's target features (its `mul_add` would become a library call), and lanes of
+        // independent values vectorise.
+        exps.resize(n, 0.0);
+        for i in 0..n {
+            exps[i] = madd::<FMA>(lambda.x, dx[i], madd::<FMA>(lambda.y, dy[i], lambda.z * dz[i]));
+        }
+        let m = max(exps);
+        for e in exps.iter_mut() {
+            *e -= m;
+        }
+        exp_slice::<FMA>(exps);
+        for i in 0..n {
+            exps[i] *= prior[i];
+        }
+        // One simple reduction per moment: each vectorises, where one loop over all ten would
+        // run out of registers.
+        let e = &exps[..n];
+        let z = sum1(e);
+        let (sx, sy, sz) = (sum2::<FMA>(e, dx), sum2::<FMA>(e, dy), sum2::<FMA>(e, dz));
+        let (xx, yy, zz) = (sum3::<FMA>(e, dx, dx), sum3::<FMA>(e, dy, dy), sum3::<FMA>(e, dz, dz));
+        let (xy, xz, yz) = (sum3::<FMA>(e, dx, dy), sum3::<FMA>(e, dx, dz), sum3::<FMA>(e, dy, dz));
+        let inv = 1.0 / z;
+        let g = DVec3::new(sx, sy, sz) * inv;
+        let h = DMat3::from_cols(
+            DVec3::new(xx, xy, xz) * inv - g * g.x,
+            DVec3::new(xy, yy, yz) * inv - g * g.y,
+            DVec3::new(xz, yz, zz) * inv - g * g.z,
+        );
+        Point { lambda, f: m + z.ln(), z, g, h }
+    }
+}
+
+/// `a b + c`, fused where the caller is compiled with FMA (without it, `mul_add` would be a
+/// library call).
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// The largest of `a` (none NaN), in [`LANES`] interleaved lanes.
+#[inline(always)]
+fn max(a: &[f64]) -> f64 {
+    let mut top = [f64::NEG_INFINITY; LANES];
+    let mut chunks = a.chunks_exact(LANES);
+    for c in &mut chunks {
+        for k in 0..LANES {
+            top[k] = if c[k] > top[k] { c[k] } else { top[k] };
+        }
+    }
+    chunks.remainder().iter().chain(&top).copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// `sum_i a_i`, in [`LANES`] interleaved partial sums.
+#[inline(always)]
+fn sum1(a: &[f64]) -> f64 {
+    let mut acc = [0.0; LANES];
+    let mut chunks = a.chunks_exact(LANES);
+    for c in &mut chunks {
+        for k in 0..LANES {
+            acc[k] += c[k];
+        }
+    }
+    acc.iter().sum::<f64>() + chunks.remainder().iter().sum::<f64>()
+}
+
+/// `sum_i a_i b_i`, in [`LANES`] interleaved partial sums.
+#[inline(always)]
+fn sum2<const FMA: bool>(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let mut acc = [0.0; LANES];
+    let blocks = n / LANES * LANES;
+    for (ca, cb) in a[..blocks].chunks_exact(LANES).zip(b[..blocks].chunks_exact(LANES)) {
+        for k in 0..LANES {
+            acc[k] = madd::<FMA>(ca[k], cb[k], acc[k]);
+        }
+    }
+    let mut tail = 0.0;
+    for i in blocks..n {
+        tail += a[i] * b[i];
+    }
+    acc.iter().sum::<f64>() + tail
+}
+
+/// `sum_i a_i b_i c_i`, in [`LANES`] interleaved partial sums.
+#[inline(always)]
+fn sum3<const FMA: bool>(a: &[f64], b: &[f64], c: &[f64]) -> f64 {
+    let n = a.len().min(b.len()).min(c.len());
+    let mut acc = [0.0; LANES];
+    let blocks = n / LANES * LANES;
+    for ((ca, cb), cc) in a[..blocks]
+        .chunks_exact(LANES)
+        .zip(b[..blocks].chunks_exact(LANES))
+        .zip(c[..blocks].chunks_exact(LANES))
+    {
+        for k in 0..LANES {
+            acc[k] = madd::<FMA>(ca[k] * cb[k], cc[k], acc[k]);
+        }
+    }
+    let mut tail = 0.0;
+    for i in blocks..n {
+        tail += a[i] * b[i] * c[i];
+    }
+    acc.iter().sum::<f64>() + tail
+}
+
+/// `exp(x)` for `x <= 0` (the shifted exponents), to a few units in the last place:
+/// `x = k ln 2 + r` with `|r| <= ln 2 / 2`, `exp(r)` by its Taylor polynomial to degree 13 (the remainder
+/// is below 1e-17 relative), and the factor `2^k` put into the exponent bits. Results below
+/// 2^-1022 (`x < -708`) are 0: weights that small change no blend. Plain arithmetic without
+/// branches or library calls, so that loops over it vectorise.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    let mut v = [x; LANES];
+    exp_lanes::<false>(&mut v);
+    v[0]
+}
+
+/// Values [`exp_lanes`] computes at once: enough independent chains to hide the latency of
+/// the polynomial's dependent steps.
+const LANES: usize = 8;
+
+/// `v_i <- exp(v_i)` over a slice, [`LANES`] at a time.
+#[inline(always)]
+fn exp_slice<const FMA: bool>(values: &mut [f64]) {
+    let mut chunks = values.chunks_exact_mut(LANES);
+    for c in &mut chunks {
+        exp_lanes::<FMA>(c.try_into().expect("a chunk of LANES values"));
+    }
+    let rest = chunks.into_remainder();
+    let mut v = [0.0; LANES];
+    v[..rest.len()].copy_from_slice(rest);
+    exp_lanes::<FMA>(&mut v);
+    let n = rest.len();
+    rest.copy_from_slice(&v[..n]);
+}
+
+/// [`exp`] of each lane, written lane-wise so that the compiler vectorises each step.
+#[inline(always)]
+fn exp_lanes<const FMA: bool>(v: &mut [f64; LANES]) {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    // ln 2 split so that k * LN2_HI is exact for the k that occur.
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+    // 1.5 * 2^52: adding it rounds to an integer, held in the low bits of the mantissa.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    // exp(r) = sum_j r^j / j!, highest degree first.
+    const TAYLOR: [f64; 13] = [
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ];
+    let mut t = [0.0; LANES];
+    let mut r = [0.0; LANES];
+    for k in 0..LANES {
+        let x = v[k].max(-708.0);
+        t[k] = madd::<FMA>(x, LOG2E, SHIFTER);
+        let n = t[k] - SHIFTER;
+        r[k] = madd::<FMA>(-n, LN2_LO, madd::<FMA>(-n, LN2_HI, x));
+    }
+    let mut p = [1.0 / 6_227_020_800.0; LANES];
+    for c in TAYLOR {
+        for k in 0..LANES {
+            p[k] = madd::<FMA>(p[k], r[k], c);
+        }
+    }
+    for k in 0..LANES {
+        // The integer n sits in the low bits of t's mantissa, as an offset from SHIFTER's.
+        let n = (t[k].to_bits() as i64).wrapping_sub(SHIFTER.to_bits() as i64);
+        let scale = f64::from_bits(((n + 1023) as u64) << 52);
+        v[k] = if v[k] < -708.0 { 0.0 } else { p[k] * scale };
+    }
+}
+
+/// The weights found, and how they were reached.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    /// The weights `w_i`, summing to 1.
+    pub weights: Vec<f64>,
+    /// The colour error `sum w_i x_i - x` at the end.
+    pub residual: DVec3,
+    /// Newton steps taken.
+    pub iterations: usize,
+}
+
+/// The state of the dual at one `lambda`.
+struct Point {
+    lambda: DVec3,
+    f: f64,
+    z: f64,
+    g: DVec3,
+    h: DMat3,
+}
+
+/// The maximum-entropy weights of `problem`, or `None` when the target is not strictly inside
+/// the hull of its colours (to the tolerance). `tolerance` is the largest colour error
+/// accepted, per component.
+pub fn solve(problem: &Problem, tolerance: f64) -> Option<Solution> {
+    let n = problem.len();
+    if n == 0 || problem.prior.iter().any(|p| p.is_nan() || *p <= 0.0) {
+        return None;
+    }
+    let mut exps = Vec::with_capacity(n);
+    let mut trial = Vec::with_capacity(n);
+    let mut p = problem.evaluate(n, DVec3::ZERO, &mut exps);
+    // f never falls below log min pi while a minimiser exists.
+    let floor = problem.prior.iter().copied().fold(f64::INFINITY, f64::min).ln();
+    for iterations in 0..MAX_ITERATIONS {
+        if p.g.abs().max_element() <= tolerance {
+            let inv = 1.0 / p.z;
+            exps.iter_mut().for_each(|w| *w *= inv);
+            return Some(Solution { weights: exps, residual: p.g, iterations });
+        }
+        if p.h.determinant().abs() <= 1e-300 {
+            return None;
+        }
+        let step = -(p.h.inverse() * p.g);
+        let slope = p.g.dot(step);
+        if !step.is_finite() || slope.is_nan() || slope >= 0.0 {
+            return None;
+        }
+        if -slope < PURE_NEWTON {
+            p = problem.evaluate(n, p.lambda + step, &mut exps);
+            continue;
+        }
+        let mut t = 1.0;
+        let mut next = None;
+        for _ in 0..MAX_HALVINGS {
+            let q = problem.evaluate(n, p.lambda + t * step, &mut trial);
+            if q.f <= p.f + ARMIJO * t * slope {
+                next = Some(q);
+                break;
+            }
+            t *= 0.5;
+        }
+        let q = next?;
+        // The trial's weights become the point's; the old buffer is reused.
+        std::mem::swap(&mut exps, &mut trial);
+        p = q;
+        if p.f < floor - 1e-9 * floor.abs().max(1.0) {
+            return None;
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube() -> Vec<DVec3> {
+        (0..8).map(|i| DVec3::new((i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2 & 1) as f64)).collect()
+    }
+
+    fn problem(points: &[DVec3], prior: &[f64], x: DVec3) -> Problem {
+        let mut p = Problem::default();
+        for (q, w) in points.iter().zip(prior) {
+            p.push(*q - x, *w);
+        }
+        p
+    }
+
+    fn check(points: &[DVec3], prior: &[f64], x: DVec3) -> Solution {
+        let s = solve(&problem(points, prior, x), 1e-14).expect("x is inside");
+        let sum: f64 = s.weights.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-14);
+        let back: DVec3 = s.weights.iter().zip(points).map(|(w, p)| *w * *p).sum();
+        assert!((back - x).abs().max_element() < 1e-14, "{back} vs {x}");
+        assert!(s.weights.iter().all(|w| *w > 0.0));
+        s
+    }
+
+    #[test]
+    fn the_exponential_is_accurate_to_a_few_ulps() {
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            let x = -(i as f64) * 0.0035;
+            let (got, want) = (exp(x), x.exp());
+            if want > 1e-300 {
+                worst = worst.max(((got - want) / want).abs());
+            }
+        }
+        assert!(worst < 1e-15, "relative error {worst}");
+        assert_eq!(exp(0.0), 1.0);
+        assert_eq!(exp(-1000.0), 0.0);
+        assert_eq!(exp(f64::NEG_INFINITY), 0.0);
+        // Monotone across the points where k changes.
+        let l2 = std::f64::consts::LN_2;
+        for k in 1..50 {
+            let at = -(k as f64 + 0.5) * l2;
+            assert!(exp(at - 1e-12) <= exp(at) && exp(at) <= exp(at + 1e-12));
+        }
+    }
+
+    #[test]
+    fn the_centre_of_a_cube_takes_the_prior_and_other_points_the_exponential_tilt() {
+        let c = cube();
+        let s = check(&c, &[1.0; 8], DVec3::splat(0.5));
+        assert!(s.weights.iter().all(|w| (w - 0.125).abs() < 1e-15));
+        assert_eq!(s.iterations, 0);
+        // Off centre the weights factor over the axes: w = prod_k (x_k if bit k else 1 - x_k),
+        // the maximum-entropy (independent) distribution with those means.
+        let x = DVec3::new(0.2, 0.7, 0.9);
+        let s = check(&c, &[1.0; 8], x);
+        for (i, w) in s.weights.iter().enumerate() {
+            let want: f64 = (0..3).map(|k| if i >> k & 1 == 1 { x[k] } else { 1.0 - x[k] }).product();
+            assert!((w - want).abs() < 1e-12, "{i}: {w} vs {want}");
+        }
+        assert!(s.iterations < 12, "{} iterations", s.iterations);
+    }
+
+    #[test]
+    fn a_prior_that_already_has_the_colour_is_kept() {
+        let c = cube();
+        let prior = [4.0, 1.0, 1.0, 2.0, 3.0, 1.0, 5.0, 2.0];
+        let total: f64 = prior.iter().sum();
+        let x: DVec3 = c.iter().zip(prior).map(|(p, w)| *p * (w / total)).sum();
+        let s = check(&c, &prior, x);
+        for (w, p) in s.weights.iter().zip(prior) {
+            assert!((w - p / total).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn points_outside_or_on_the_hull_and_flat_sets_have_no_solution() {
+        let c = cube();
+        let one = [1.0; 8];
+        assert!(solve(&problem(&c, &one, DVec3::new(1.2, 0.5, 0.5)), 1e-14).is_none());
+        // On a face the weights of the other corners fall below the tolerance: a blend of the
+        // face's corners with the exact colour.
+        check(&c, &one, DVec3::new(1.0, 0.5, 0.5));
+        assert!(solve(&problem(&c, &one, DVec3::splat(-0.1)), 1e-14).is_none());
+        let flat: Vec<DVec3> = c.iter().map(|p| DVec3::new(p.x, p.y, 0.0)).collect();
+        assert!(solve(&problem(&flat, &one, DVec3::new(0.3, 0.4, 0.0)), 1e-14).is_none());
+        assert!(solve(&Problem::default(), 1e-14).is_none());
+        assert!(solve(&problem(&c, &[0.0; 8], DVec3::splat(0.5)), 1e-14).is_none());
+        // Close to a face, still inside: many steps, but an exact answer.
+        let s = check(&c, &one, DVec3::new(0.999_999, 0.5, 0.5));
+        assert!(s.weights.iter().step_by(2).all(|w| *w < 1e-5));
+    }
+
+    #[test]
+    fn weights_move_smoothly_with_the_target() {
+        let c = cube();
+        let prior = [1.0, 2.0, 1.0, 0.5, 1.0, 1.0, 3.0, 1.0];
+        let mut last: Option<Vec<f64>> = None;
+        for k in 0..=200 {
+            let x = DVec3::new(0.3 + 0.002 * k as f64, 0.4, 0.6);
+            let s = check(&c, &prior, x);
+            if let Some(l) = &last {
+                let jump = l.iter().zip(&s.weights).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                assert!(jump < 0.01, "step {k}: {jump}");
+            }
+            last = Some(s.weights);
+        }
+    }
+}

@@ -1,0 +1,572 @@
+//! The maximum-entropy blend of measured neighbours: a construction that is exact, bounded,
+//! made of measured spectra, and smooth in the colour.
+//!
+//! The paper's construction ([`crate::construct`]) blends one tetrahedron of octant neighbours,
+//! so its spectrum jumps wherever a neighbour changes. This method blends *all* base colours
+//! near the query, with weights that move continuously with it. For a colour `x` (XYZ under
+//! the illuminant, white Y = 1):
+//!
+//! 1. **Neighbours.** In the construction space ([`ConstructionSpace`], distances `d_i` from
+//!    `x`), the radius `r(x) = c d_k(x)` is `c` times the distance to the `k`-th nearest
+//!    measured (or Bouguer) colour, and every measured colour closer than `r` takes part. The
+//!    synthetic surface spectra ([`crate::base::SurfaceSpectra`]) take part likewise with
+//!    their own radius, `c` times the distance to their `k`-th nearest.
+//! 2. **Prior.** Each takes the prior weight `pi_i = t K(d_i / r)` with a kernel that falls to
+//!    exactly zero at 1 ([`Kernel`]), `t = 1` for measured spectra and the small
+//!    `t = surface_weight` for synthetic ones, so that they matter only where measured spectra
+//!    cannot reach `x`. A colour entering or leaving the set carries zero weight, and `r(x)` is
+//!    continuous: the prior is continuous in `x`.
+//! 3. **Weights.** `w_i = pi_i exp(lambda . (x_i - x)) / Z`, with `lambda` in R^3 solving
+//!    `sum_i w_i x_i = x`: the blend closest to the prior in relative entropy among those with
+//!    colour `x` ([`dual`]: Newton's method on the convex dual). A solution exists exactly when
+//!    `x` lies strictly inside the hull of the neighbours, and `lambda` is then a smooth
+//!    function of `x`.
+//! 4. **Spectrum** `sum_i w_i R_i`: a convex blend of base spectra, so in [0, 1], with exactly
+//!    the colour `x` (to the solver's tolerance, far below 1e-9 CIEDE2000).
+//!
+//! Where `x` is not strictly inside the neighbours' hull, the radius is widened
+//! ([`Step::Widened`], with the surface spectra at full weight), and what remains goes to the
+//! paper's construction with its fallback chain and mapping onto the hull
+//! ([`Step::Construction`]). Those switches are where continuity can break; how often they
+//! happen, and the measurements behind the defaults, are in `docs/measurements.md`.
+
+pub mod dual;
+
+use std::sync::Arc;
+
+use glam::DVec3;
+
+use crate::base::{BaseSet, SourceKind};
+use crate::cie::Colorimeter;
+use crate::color::{RgbSpace, Xyz};
+use crate::construct::index::OctantIndex;
+use crate::construct::{ConstructionSpace, Search, SpaceMap, Upsampler};
+use crate::error::{Error, Result};
+use crate::methods::{
+    Answer, Contribution, DirectRgb, Method, MethodKind, Provenance, RgbToSpectrum, Status,
+};
+use crate::spectrum::Spectrum;
+
+/// A prior kernel `K(t)` on `t = d / r` in [0, 1), zero from `t = 1` on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kernel {
+    /// `(1 - t^2)^3`: smooth (twice continuously differentiable) at the edge.
+    Triweight,
+    /// `(1 - t^2)^2`: once continuously differentiable at the edge.
+    Biweight,
+    /// `exp(-a t^2 / (1 - t^2))`: Gaussian near the centre, infinitely smooth at the edge.
+    Smooth(f64),
+}
+
+impl Kernel {
+    /// `K(t)` for `t2 = t^2`.
+    pub fn eval2(self, t2: f64) -> f64 {
+        if t2.is_nan() || t2 >= 1.0 {
+            return 0.0;
+        }
+        let u = 1.0 - t2;
+        match self {
+            Kernel::Triweight => u * u * u,
+            Kernel::Biweight => u * u,
+            Kernel::Smooth(a) => (-a * t2 / u).exp(),
+        }
+    }
+}
+
+impl std::fmt::Display for Kernel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Kernel::Triweight => f.write_str("triweight"),
+            Kernel::Biweight => f.write_str("biweight"),
+            Kernel::Smooth(a) => write!(f, "smooth:{a}"),
+        }
+    }
+}
+
+impl std::str::FromStr for Kernel {
+    type Err = Error;
+
+    /// `triweight`, `biweight` or `smooth:A` (`smooth` alone is `smooth:4`).
+    fn from_str(s: &str) -> Result<Self> {
+        let key = s.trim().to_ascii_lowercase();
+        let bad = || {
+            Error::InvalidParameter(format!("unknown kernel '{s}' (known: triweight, biweight, smooth:A)"))
+        };
+        match key.split_once(':') {
+            None if key == "triweight" => Ok(Kernel::Triweight),
+            None if key == "biweight" => Ok(Kernel::Biweight),
+            None if key == "smooth" => Ok(Kernel::Smooth(4.0)),
+            Some(("smooth", a)) => {
+                a.parse().ok().filter(|a: &f64| a.is_finite() && *a > 0.0).map(Kernel::Smooth).ok_or_else(bad)
+            }
+            _ => Err(bad()),
+        }
+    }
+}
+
+impl std::fmt::Display for Scale {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Scale::Kth => "kth",
+            Scale::Smooth => "smooth",
+        })
+    }
+}
+
+impl std::str::FromStr for Scale {
+    type Err = Error;
+
+    /// `kth` or `smooth`.
+    fn from_str(s: &str) -> Result<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "kth" => Ok(Scale::Kth),
+            "smooth" => Ok(Scale::Smooth),
+            _ => Err(Error::InvalidParameter(format!("unknown radius scale '{s}' (known: kth, smooth)"))),
+        }
+    }
+}
+
+/// How the scale `s` of the radius `r = c s` follows the query.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scale {
+    /// `s = d_k`, the distance to the `k`-th nearest colour: continuous, but its gradient
+    /// jumps where the `k`-th neighbour changes.
+    Kth,
+    /// `s` solves `sum_i (1 - d_i^2 / s^2)_+^3 = k`, a smooth count of neighbours: as smooth in
+    /// the query as the count's kernel (twice continuously differentiable).
+    Smooth,
+}
+
+/// Settings of a [`Maxent`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Where distances are taken.
+    pub space: ConstructionSpace,
+    /// The neighbour count `k` that sets the radius's scale.
+    pub neighbours: usize,
+    /// The radius factor `c`.
+    pub radius: f64,
+    /// How the radius's scale is found.
+    pub scale: Scale,
+    /// The prior kernel.
+    pub kernel: Kernel,
+    /// The prior factor `t` of the synthetic surface spectra (0: they join only when widened).
+    pub surface_weight: f64,
+    /// The neighbour count of the surface spectra's radius.
+    pub surface_neighbours: usize,
+    /// The radius factor of the surface spectra.
+    pub surface_radius: f64,
+    /// Every how many of the base's synthetic surface spectra the blend takes (1: all): the
+    /// blend needs far fewer than the paper's construction does to reach the solid's surface,
+    /// and each one it takes costs time.
+    pub surface_stride: usize,
+    /// Whether the Bouguer spectra are blended (else measured ones only, with surface spectra).
+    pub bouguer: bool,
+    /// The factor the radii grow by in the widened step.
+    pub widen: f64,
+}
+
+impl Default for Options {
+    /// The settings chosen by cross-validation (`docs/measurements.md`).
+    fn default() -> Self {
+        Options {
+            space: ConstructionSpace::LinearRgb(RgbSpace::Rec2020),
+            neighbours: 5,
+            radius: 1.25,
+            scale: Scale::Smooth,
+            kernel: Kernel::Triweight,
+            surface_weight: 1e-8,
+            surface_neighbours: 4,
+            surface_radius: 2.0,
+            surface_stride: 16,
+            bouguer: false,
+            widen: 2.0,
+        }
+    }
+}
+
+impl Options {
+    fn check(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::InvalidParameter(format!("maxent: {m}")));
+        for (what, k) in [("neighbours", self.neighbours), ("surface neighbours", self.surface_neighbours)] {
+            if !(1..=1024).contains(&k) {
+                return bad(format!("{what} {k} must be from 1 to 1024"));
+            }
+        }
+        for (what, c) in [("radius factor", self.radius), ("surface radius factor", self.surface_radius)] {
+            if !(c.is_finite() && c > 0.0 && c <= 16.0) {
+                return bad(format!("{what} {c} must be above 0 and at most 16"));
+            }
+        }
+        if !(self.surface_weight.is_finite() && (0.0..=1.0).contains(&self.surface_weight)) {
+            return bad(format!("surface weight {} must be between 0 and 1", self.surface_weight));
+        }
+        if !(self.widen.is_finite() && self.widen >= 1.0 && self.widen <= 16.0) {
+            return bad(format!("widening factor {} must be from 1 to 16", self.widen));
+        }
+        if !(1..=1000).contains(&self.surface_stride) {
+            return bad(format!("surface stride {} must be from 1 to 1000", self.surface_stride));
+        }
+        if let Kernel::Smooth(a) = self.kernel
+            && !(a.is_finite() && a > 0.0)
+        {
+            return bad(format!("kernel parameter {a} must be positive"));
+        }
+        Ok(())
+    }
+}
+
+/// Which step of the maximum-entropy construction answered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Step {
+    /// The blend of the neighbours within the radius.
+    Neighbours,
+    /// The blend of the neighbours within the widened radius, surface spectra at full weight.
+    Widened,
+    /// The paper's construction and the step of its chain that answered.
+    Construction(crate::construct::Step),
+}
+
+impl Step {
+    /// The status: `exact` for the neighbours' blend, `fallback` for the rest unless the
+    /// construction mapped the colour.
+    pub const fn status(self) -> Status {
+        match self {
+            Step::Neighbours => Status::Exact,
+            Step::Construction(crate::construct::Step::MappedToHull) => Status::Mapped,
+            _ => Status::Fallback,
+        }
+    }
+
+    /// `maxent`, `maxent-widened`, or the construction's step name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Step::Neighbours => "maxent",
+            Step::Widened => "maxent-widened",
+            Step::Construction(s) => s.name(),
+        }
+    }
+}
+
+/// The base colours of one tier (measured, or synthetic) and their index, kept in the index's
+/// position order so that the colours a query finds lie close together in memory.
+#[derive(Clone, Debug)]
+struct Tier {
+    index: OctantIndex,
+    /// Base indices of the tier's colours, by position.
+    ids: Vec<u32>,
+    /// Their construction-space coordinates, by position.
+    points: Vec<DVec3>,
+    /// Their XYZ, by position.
+    xyz: Vec<DVec3>,
+    /// The prior factor `t`.
+    weight: f64,
+    /// The neighbour count `k` and radius factor `c` of the tier's radius.
+    k: usize,
+    c: f64,
+}
+
+impl Tier {
+    fn new(ids: Vec<u32>, map: &SpaceMap, up: &Upsampler, weight: f64, k: usize, c: f64) -> Option<Tier> {
+        if ids.is_empty() {
+            return None;
+        }
+        let points: Vec<DVec3> = ids.iter().map(|&i| map.apply(up.base_xyz(i as usize).to_vec3())).collect();
+        let index = OctantIndex::new(points.clone());
+        let ids: Vec<u32> = (0..ids.len() as u32).map(|p| ids[index.original_index(p) as usize]).collect();
+        let points = (0..ids.len() as u32).map(|p| points[index.original_index(p) as usize]).collect();
+        let xyz = ids.iter().map(|&i| up.base_xyz(i as usize).to_vec3()).collect();
+        Some(Tier { index, ids, points, xyz, weight, k, c })
+    }
+
+    /// The tier's colours closer to `q` than `sqrt(r2)`, as (position, squared distance).
+    fn within(&self, q: DVec3, r2: f64, search: Search, out: &mut Vec<(u32, f64)>) {
+        out.clear();
+        match search {
+            Search::Index => self.index.within(q, r2, out),
+            Search::Scan => out.extend(
+                self.points
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| (i as u32, p.distance_squared(q)))
+                    .filter(|e| e.1 < r2),
+            ),
+        }
+    }
+
+    /// The squared distance from `q` to the tier's `k`-th nearest colour.
+    fn kth2(&self, q: DVec3, k: usize, search: Search) -> f64 {
+        let k = k.clamp(1, self.points.len());
+        match search {
+            Search::Index => self.index.nearest(q, k).last().map_or(0.0, |e| e.1),
+            Search::Scan => {
+                let mut d: Vec<f64> = self.points.iter().map(|p| p.distance_squared(q)).collect();
+                *d.select_nth_unstable_by(k - 1, f64::total_cmp).1
+            }
+        }
+    }
+
+    /// The colours around `q` that take part, as (position in the tier, squared kernel
+    /// argument `t^2 = d^2 / r^2` in [0, 1)), within `r`, `c` times the scale `s` (widened by
+    /// `factor`).
+    fn neighbours(&self, q: DVec3, scale: Scale, factor: f64, search: Search, out: &mut Vec<(u32, f64)>) {
+        let c = self.c * factor;
+        let (s2, known) = match scale {
+            Scale::Kth => (self.kth2(q, self.k, search), 0.0),
+            Scale::Smooth => {
+                // At s = 2.2 d_2k the 2k nearest have (1 - d^2/s^2)^3 >= 0.502, so the count is
+                // at least k there: the root lies below, among the colours nearer than that.
+                let bound = 2.2 * 2.2 * self.kth2(q, 2 * self.k, search);
+                self.within(q, bound, search, out);
+                (smooth_scale2(out, self.k as f64, bound), bound)
+            }
+        };
+        // A query on top of k coincident colours still gets a radius that holds them.
+        let r2 = (c * c * s2).max(f64::MIN_POSITIVE);
+        if r2 <= known {
+            // Every colour within r is already in hand.
+            out.retain(|e| e.1 < r2);
+        } else {
+            self.within(q, r2, search, out);
+        }
+        let inv = 1.0 / r2;
+        for e in out.iter_mut() {
+            e.1 *= inv;
+        }
+    }
+}
+
+/// The squared scale `s^2` with `sum_i (1 - d_i^2 / s^2)_+^3 = k` over the squared distances
+/// `found` (every colour nearer than `sqrt(bound)`, where the sum is at least `k`). In
+/// `u = 1 / s^2` the sum is convex and decreasing, so Newton's method from `u = 1 / bound`
+/// climbs monotonically to the root.
+fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64) -> f64 {
+    if bound.is_nan() || bound <= 0.0 || found.len() as f64 <= k {
+        return bound.max(f64::MIN_POSITIVE);
+    }
+    let mut u = 1.0 / bound;
+    for _ in 0..60 {
+        let (mut f, mut df) = (0.0, 0.0);
+        for &(_, d2) in found {
+            let t = 1.0 - d2 * u;
+            if t > 0.0 {
+                f += t * t * t;
+                df -= 3.0 * d2 * t * t;
+            }
+        }
+        if df.is_nan() || df >= 0.0 {
+            break;
+        }
+        let step = (f - k) / df;
+        u -= step;
+        if step.abs() <= 1e-15 * u {
+            break;
+        }
+    }
+    1.0 / u
+}
+
+fn is_constant(s: &Spectrum) -> bool {
+    s.values().iter().all(|v| *v == s.values()[0])
+}
+
+thread_local! {
+    /// Each thread's buffers for the candidates of a query, kept between queries.
+    static SCRATCH: std::cell::RefCell<Scratch> = Default::default();
+}
+
+/// The colours one blend chooses from: base indices, the dual problem of their offsets from the
+/// query and their priors, and a tier's neighbours as found.
+#[derive(Default)]
+struct Scratch {
+    ids: Vec<usize>,
+    problem: dual::Problem,
+    found: Vec<(u32, f64)>,
+}
+
+impl Scratch {
+    fn clear(&mut self) {
+        self.ids.clear();
+        self.problem.clear();
+    }
+
+    /// The blend of the candidates with `weights`.
+    fn blend(&self, weights: &[f64]) -> Vec<Contribution> {
+        self.ids
+            .iter()
+            .zip(weights)
+            .filter(|e| *e.1 > 0.0)
+            .map(|(&index, &weight)| Contribution { index, weight, corner: None })
+            .collect()
+    }
+}
+
+/// The maximum-entropy construction over the base set of an [`Upsampler`], whose paper
+/// construction answers what the blend cannot. Immutable and `Send + Sync`.
+///
+/// ```
+/// use std::sync::Arc;
+/// use tetraspec::color::RgbSpace;
+/// use tetraspec::construct::Upsampler;
+/// use tetraspec::maxent::{Maxent, Options};
+/// use tetraspec::methods::{Method, Status};
+///
+/// let m = Maxent::new(Arc::new(Upsampler::default_d65()), Options::default()).unwrap();
+/// let a = m.answer_rgb(RgbSpace::Srgb, [0.5, 0.2, 0.1]).unwrap();
+/// assert_eq!(a.status(), Status::Exact);
+/// assert!(a.delta_e2000() < 1e-9);
+/// assert!(a.blend.len() > 4); // many measured spectra, each with a small weight
+/// let (lo, hi) = a.spectrum.range();
+/// assert!(lo >= 0.0 && hi <= 1.0);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Maxent {
+    up: Arc<Upsampler>,
+    options: Options,
+    map: SpaceMap,
+    measured: Option<Tier>,
+    surface: Option<Tier>,
+}
+
+impl Maxent {
+    /// The method over `upsampler`'s base set and colorimeter.
+    pub fn new(upsampler: Arc<Upsampler>, options: Options) -> Result<Self> {
+        options.check()?;
+        let map = SpaceMap::new(options.space, upsampler.colorimeter());
+        let base = upsampler.base();
+        let kind = |i: u32| &base.source(i as usize).kind;
+        let all = 0..base.len() as u32;
+        let measured: Vec<u32> = all
+            .clone()
+            .filter(|&i| match kind(i) {
+                SourceKind::Measured => true,
+                SourceKind::Bouguer { .. } => options.bouguer,
+                SourceKind::Synthetic => false,
+            })
+            .collect();
+        let surface: Vec<u32> = all
+            .filter(|&i| *kind(i) == SourceKind::Synthetic)
+            .enumerate()
+            // White and black, the solid's ends, always take part.
+            .filter(|&(k, i)| k % options.surface_stride == 0 || is_constant(base.spectrum(i as usize)))
+            .map(|(_, i)| i)
+            .collect();
+        let o = &options;
+        let measured = Tier::new(measured, &map, &upsampler, 1.0, o.neighbours, o.radius);
+        let surface =
+            Tier::new(surface, &map, &upsampler, o.surface_weight, o.surface_neighbours, o.surface_radius);
+        Ok(Maxent { map, measured, surface, options, up: upsampler })
+    }
+
+    /// The default base set and settings for `colorimeter`: [`Upsampler::with_defaults`] and
+    /// [`Options::default`].
+    pub fn with_defaults(colorimeter: Colorimeter) -> Result<Self> {
+        Maxent::new(Arc::new(Upsampler::with_defaults(colorimeter)?), Options::default())
+    }
+
+    /// The settings.
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+
+    /// The upsampler whose base set the blends index and whose construction is the fallback.
+    pub fn upsampler(&self) -> &Upsampler {
+        &self.up
+    }
+
+    /// The spectrum for an XYZ colour, with its neighbours found by `search`
+    /// ([`Search::Scan`] is the reference the tests compare the index against).
+    pub fn answer_xyz_with(&self, xyz: Xyz, search: Search) -> Result<Answer> {
+        if !xyz.is_finite() {
+            return Err(Error::InvalidColor(format!("XYZ {:?} has a non-finite component", xyz.to_array())));
+        }
+        let x = xyz.to_vec3();
+        let q = self.map.apply(x);
+        // Exact to rounding: a blend's colour is within this of x in every component.
+        let tolerance = 1e-14 * x.abs().max_element().max(1.0);
+        let answered = SCRATCH.with_borrow_mut(|scratch| {
+            for (step, factor) in [(Step::Neighbours, 1.0), (Step::Widened, self.options.widen)] {
+                scratch.clear();
+                if let Some(m) = &self.measured {
+                    self.gather(m, q, x, factor, 1.0, search, scratch);
+                }
+                // Widened, the surface spectra take part with their full prior.
+                if let Some(s) = &self.surface {
+                    let weight = if step == Step::Widened { 1.0 } else { s.weight };
+                    if weight > 0.0 {
+                        self.gather(s, q, x, factor, weight, search, scratch);
+                    }
+                }
+                let solution = dual::solve(&scratch.problem, tolerance);
+                if let Some(sol) = solution {
+                    return Some((step, scratch.blend(&sol.weights)));
+                }
+            }
+            None
+        });
+        if let Some((step, blend)) = answered {
+            return Ok(self.answer(xyz, step, blend));
+        }
+        let c = self.up.upsample_xyz_with(xyz, search)?;
+        let step = Step::Construction(c.step);
+        let mut a = Answer::from(c);
+        a.provenance = Provenance::Maxent(step);
+        Ok(a)
+    }
+
+    /// Adds the colours of `tier` around `x` (construction-space point `q`), within `factor`
+    /// times its radius, with the prior factor `weight`, to `c`.
+    #[allow(clippy::too_many_arguments)]
+    fn gather(
+        &self,
+        tier: &Tier,
+        q: DVec3,
+        x: DVec3,
+        factor: f64,
+        weight: f64,
+        search: Search,
+        c: &mut Scratch,
+    ) {
+        tier.neighbours(q, self.options.scale, factor, search, &mut c.found);
+        c.ids.reserve(c.found.len());
+        for &(pos, t2) in &c.found {
+            let prior = weight * self.options.kernel.eval2(t2);
+            if prior > 0.0 {
+                c.ids.push(tier.ids[pos as usize] as usize);
+                c.problem.push(tier.xyz[pos as usize] - x, prior);
+            }
+        }
+    }
+
+    fn answer(&self, xyz: Xyz, step: Step, blend: Vec<Contribution>) -> Answer {
+        let mut spectrum = Spectrum::constant(0.0);
+        self.up.packed().blend_into(&blend, spectrum.values_mut());
+        Answer::new(self.up.colorimeter(), xyz, spectrum, Provenance::Maxent(step), blend)
+    }
+}
+
+impl Method for Maxent {
+    fn kind(&self) -> MethodKind {
+        MethodKind::Maxent
+    }
+
+    fn colorimeter(&self) -> &Colorimeter {
+        self.up.colorimeter()
+    }
+
+    fn base(&self) -> Option<&BaseSet> {
+        Some(self.up.base())
+    }
+
+    fn answer_xyz(&self, xyz: Xyz) -> Result<Answer> {
+        self.answer_xyz_with(xyz, Search::Index)
+    }
+
+    fn lookup(self: Arc<Self>, space: RgbSpace) -> Result<Arc<dyn RgbToSpectrum>> {
+        Ok(Arc::new(DirectRgb::new(self, space)))
+    }
+
+    fn prepare(&self, queries: usize) {
+        Method::prepare(self.up.as_ref(), queries);
+    }
+}
