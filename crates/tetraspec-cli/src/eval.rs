@@ -123,8 +123,12 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         Vec::new()
     };
-    let setup =
+    let mut setup =
         format!("{}, {} / {}", args.base.describe(), colorimeter.illuminant().name(), colorimeter.observer());
+    let recipe = args.method.recipe(kind, space)?;
+    if kind == MethodKind::Maxent || (kind == MethodKind::Grid && recipe.grid_nodes == MethodKind::Maxent) {
+        setup.push_str(&format!("; maxent {}", recipe.maxent));
+    }
     if args.json {
         let cov: serde_json::Map<String, serde_json::Value> =
             coverage.iter().map(|(k, v)| (k.clone(), json!(v))).collect();

@@ -8,6 +8,8 @@ use tetraspec::base::{BaseSet, Bouguer, SurfaceSpectra};
 use tetraspec::cie::{Illuminant, Observer};
 use tetraspec::color::RgbSpace;
 use tetraspec::construct::{ConstructionSpace, Options};
+use tetraspec::maxent::Options as MaxentOptions;
+use tetraspec::methods::MethodKind;
 use tetraspec::tables::SigmoidTable;
 use tetraspec::tables::grid::DEFAULT_RESOLUTION;
 
@@ -43,6 +45,8 @@ pub fn run(args: Args) -> Result<()> {
                 "illuminant": "D65", "observer": "cie1931", "rgb_space": "srgb",
                 "bouguer_mode": bouguer.mode.name(), "bouguer_lengths": bouguer.lengths,
                 "construction_space": options.space.to_string(),
+                "method": MethodKind::Tetra.name(),
+                "maxent": MaxentOptions::default().to_string(),
                 "grid_resolution": DEFAULT_RESOLUTION,
                 "sigmoid_resolution": SigmoidTable::DEFAULT_RESOLUTION,
             },
@@ -71,6 +75,7 @@ pub fn run(args: Args) -> Result<()> {
     outln!("  illuminant D65, observer cie1931, RGB space srgb (linear unless --encoded)");
     outln!("  construction space {} (octants and distances), weights in XYZ", options.space);
     outln!("  Bouguer {} with l = {}", bouguer.mode, lengths.join(", "));
+    outln!("  method tetra (the paper's construction); maxent: {}", MaxentOptions::default());
     outln!(
         "  grid table {DEFAULT_RESOLUTION}^3 nodes (f32), sigmoid table 3 x {}^3 nodes; both baked in memory unless --grid FILE",
         SigmoidTable::DEFAULT_RESOLUTION

@@ -233,7 +233,9 @@ fn check_construction(v: &Value) -> String {
         assert!(de < 1e-6, "an exact construction has round trip dE2000 {de}");
     }
     let vertices = v["blend"].as_array().expect("blend is an array");
-    assert!((1..=4).contains(&vertices.len()), "1 to 4 vertices, got {}", vertices.len());
+    // The paper's construction blends a tetrahedron; the maximum-entropy blend any number.
+    let most = if v["method"] == "tetra" { 4 } else { usize::MAX };
+    assert!((1..=most).contains(&vertices.len()), "1 to {most} vertices, got {}", vertices.len());
     // The JSON lists the contributions of weight 1e-6 or more, and counts them all.
     let blend_size = v["blend_size"].as_u64().expect("blend_size is a count") as usize;
     assert!(blend_size >= vertices.len(), "{blend_size} < {}", vertices.len());
@@ -919,4 +921,91 @@ fn custom_base_set() {
     // The default base set reaches further than the ten patches: the same colour gets closer.
     let default = upsample_json(&["--rgb", "0,1,0", "--space", "rec2020"]);
     assert!(num(&default["delta_e2000"], "default") < num(&v["delta_e2000"], "custom"));
+}
+
+#[test]
+fn maxent_is_exact_blends_many_measured_spectra_and_lists_them() {
+    let v = upsample_json(&["--hex", "#c0392b", "--method", "maxent"]);
+    assert_eq!(v["method"], "maxent");
+    assert_eq!(v["status"], "exact");
+    assert_eq!(v["step"], "maxent");
+    assert!(v["delta_e2000"].as_f64().unwrap() < 1e-9, "{}", v["delta_e2000"]);
+    let blend = v["blend"].as_array().unwrap();
+    let size = v["blend_size"].as_u64().unwrap() as usize;
+    assert!(size > 20 && blend.len() > 8, "{size} spectra, {} listed", blend.len());
+    assert!(
+        blend.iter().all(|c| c["weight"].as_f64().unwrap() >= 1e-6),
+        "JSON lists weights of 1e-6 or more"
+    );
+    // Measured spectra carry the blend: the synthetic ones have a tiny prior.
+    let measured: f64 =
+        blend.iter().filter(|c| c["source"] != "surface").map(|c| c["weight"].as_f64().unwrap()).sum();
+    assert!(measured > 0.5, "measured weight {measured}");
+    // The table lists the 8 heaviest and counts the rest.
+    let r = ok(&["upsample", "--hex", "#c0392b", "--method", "maxent"]);
+    assert!(r.stdout.contains("exact (maxent maxent)"), "{}", r.stdout);
+    assert!(r.stdout.contains(&format!("blend of    {size} base spectra")), "{}", r.stdout);
+    assert!(r.stdout.contains(&format!("... {} more with weight", size - 8)), "{}", r.stdout);
+    // Its settings are flags; a bad one is refused as bad input.
+    let other =
+        upsample_json(&["--hex", "#c0392b", "--method", "maxent", "--neighbours", "12", "--radius", "2"]);
+    assert!(other["blend_size"].as_u64().unwrap() as usize > size);
+    let dir = tempfile::tempdir().unwrap();
+    bad_input_in(
+        dir.path(),
+        &["upsample", "--hex", "#c0392b", "--method", "maxent", "--radius", "0"],
+        &["radius factor 0"],
+    );
+    bad_input_in(
+        dir.path(),
+        &["upsample", "--hex", "#c0392b", "--method", "maxent", "--kernel", "box"],
+        &["kernel"],
+    );
+}
+
+#[test]
+fn eval_reports_each_methods_smoothness_along_seeded_ramps() {
+    let smooth = |method: &str, seed: &str| {
+        let v = json(&[
+            "eval",
+            "--method",
+            method,
+            "--reference",
+            "tests/fixtures/colorchecker_5.csv",
+            "--ramps",
+            "4",
+            "--ramp-steps",
+            "100",
+            "--ramp-seed",
+            seed,
+            "--json",
+        ]);
+        assert!(v["smoothness"]["ramps"].as_str().unwrap().contains("4 segments of 100 steps"), "{v}");
+        v["smoothness"]["summary"].clone()
+    };
+    let tetra = smooth("tetra", "3");
+    let maxent = smooth("maxent", "3");
+    for s in [&tetra, &maxent] {
+        assert_eq!(s["steps"], 400);
+        for key in ["a_de2000", "f11_de2000", "own_de2000", "spectral_jump"] {
+            let (m, p, x) = (
+                s[key]["median"].as_f64().unwrap(),
+                s[key]["p99"].as_f64().unwrap(),
+                s[key]["max"].as_f64().unwrap(),
+            );
+            assert!(0.0 <= m && m <= p && p <= x, "{key}: {s}");
+        }
+        // Both are exact: the steps under the method's own illuminant are the ramp's own.
+        assert!(s["own_de2000"]["max"].as_f64().unwrap() < 1.0, "{s}");
+    }
+    assert_eq!(maxent["switches"], 0, "{maxent}");
+    assert_eq!(maxent["answered"]["maxent"], 404, "{maxent}");
+    // Same seed, same ramps: the figures repeat; another seed gives other ramps.
+    assert_eq!(smooth("maxent", "3"), maxent);
+    assert_ne!(smooth("maxent", "4")["a_de2000"], maxent["a_de2000"]);
+    // The blend's largest spectral jump between adjacent colours is far below the construction's.
+    let jump = |s: &Value| s["spectral_jump"]["max"].as_f64().unwrap();
+    assert!(jump(&maxent) < 0.05 && jump(&maxent) < jump(&tetra), "{} vs {}", jump(&maxent), jump(&tetra));
+    let none = json(&["eval", "--reference", "tests/fixtures/colorchecker_5.csv", "--ramps", "0", "--json"]);
+    assert!(none["smoothness"].is_null());
 }

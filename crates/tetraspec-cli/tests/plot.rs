@@ -149,11 +149,17 @@ fn eval_box_plots_each_method_and_measure() {
         "spectral RMSE 400-700 nm",
         "metamerism under A",
         "metamerism under F11",
+        "ramp steps under A",
         "tetra",
+        "maxent",
         "grid",
         "sigmoid",
     ];
-    svg(dir.path(), "e.svg", &args, &needles);
+    let mut with_ramps = args.clone();
+    with_ramps.extend(["--ramps", "2"]);
+    svg(dir.path(), "e.svg", &with_ramps, &needles);
+    let text = svg(dir.path(), "e0.svg", &[args.as_slice(), &["--ramps", "0"]].concat(), &needles[..4]);
+    assert!(!text.contains("ramp steps"), "--ramps 0 leaves the panel out");
     let only = ["eval", "--reference", FIXTURE_5, "--method", "tetra"];
     assert_eq!(png(dir.path(), "e.png", &only), (1500, 560));
 }
@@ -173,6 +179,34 @@ fn metamers_swatches_under_three_lights() {
     assert!(text.matches("<rect").count() >= 36, "swatches");
     let (w, h) = png(dir.path(), "m.png", &["metamers", "--hex", "#c0392b", "--method", "tetra"]);
     assert!(w >= 900 && h > 100, "{w}x{h}");
+}
+
+#[test]
+fn ramp_strips_per_method_under_three_lights() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut args =
+        vec!["ramp", "--from", "#3a5f8a", "--to", "#b08a3c", "--steps", "40", "--method", "tetra,maxent"];
+    args.extend(FAST);
+    let text = svg(
+        dir.path(),
+        "r.svg",
+        &args,
+        &["under D65", "under A", "under F11", "tetra", "maxent", "max step dE"],
+    );
+    // 41 swatches per strip, 2 methods, 3 lights.
+    assert!(text.matches("<rect").count() >= 246, "swatches");
+    assert!(!text.contains(">sigmoid<"), "only the methods asked for");
+    // Linear RGB of another space, and the default methods.
+    let mut linear =
+        vec!["ramp", "--from", "0.1,0.2,0.3", "--to", "0.6,0.5,0.2", "--space", "rec2020", "--steps", "20"];
+    linear.extend(FAST);
+    svg(dir.path(), "l.svg", &linear, &["tetra", "maxent", "grid", "sigmoid", "rec2020"]);
+    let empty = tempfile::tempdir().expect("temp dir");
+    let d = empty.path();
+    let o = out_in(d, "bad.svg");
+    bad(d, &["ramp", "--from", "#zz0000", "--to", "#ffffff", "-o", &o], "--from");
+    bad(d, &["ramp", "--from", "#000000", "--to", "1,2", "-o", &o], "--to");
+    bad(d, &["ramp", "--from", "#000000", "--to", "#ffffff", "--steps", "0", "-o", &o], "--steps");
 }
 
 #[test]

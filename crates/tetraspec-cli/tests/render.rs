@@ -202,9 +202,11 @@ fn the_cornell_box_renders_with_a_sigmoid_table_file_or_method() {
         assert!((sigmoid[k] / grid[k] - 1.0).abs() < 0.1, "{sigmoid:?} vs {grid:?}");
     }
     assert_ne!(sigmoid, grid);
-    let tetra = render(&cornell_with(dir.path(), "method = \"tetra\""));
-    for k in 0..3 {
-        assert!((tetra[k] / grid[k] - 1.0).abs() < 0.1, "{tetra:?} vs {grid:?}");
+    for method in ["tetra", "maxent"] {
+        let direct = render(&cornell_with(dir.path(), &format!("method = \"{method}\"")));
+        for k in 0..3 {
+            assert!((direct[k] / grid[k] - 1.0).abs() < 0.1, "{method}: {direct:?} vs {grid:?}");
+        }
     }
 }
 
@@ -272,4 +274,14 @@ fn converted_textures_say_how_their_spectra_were_made() {
     assert_eq!(text("tetraspecObserver"), "cie1931");
     assert_eq!(text("tetraspecRgbSpace"), "srgb");
     assert_eq!(text("tetraspecBaseFingerprint").len(), 16);
+    // The direct smooth blend, likewise.
+    let args = ["convert", p(&png), "-o", p(&out), "--force", "--method", "maxent"];
+    assert_eq!(tetraspec(&args).status.code(), Some(0), "{}", describe(&args, &tetraspec(&args)));
+    let meta = exr::meta::MetaData::read_from_file(&out, false).unwrap();
+    let attrs = &meta.headers[0].own_attributes.other;
+    let method = attrs.get(&exr::meta::attribute::Text::from("tetraspecMethod"));
+    assert!(
+        matches!(method, Some(exr::meta::attribute::AttributeValue::Text(t)) if t == "maxent"),
+        "{method:?}"
+    );
 }

@@ -58,6 +58,38 @@ fn baked_grid_file_answers_like_the_grid_baked_in_memory() {
 }
 
 #[test]
+fn a_grid_of_the_smooth_blend_says_so_and_answers_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(d, &["bake", "--method", "maxent", "--resolution", "6", "-o", "m6.tsgrid"]);
+    let from_file = upsample_json(d, &["--rgb", "0.3,0.4,0.2", "--table", "m6.tsgrid"]);
+    let in_memory = upsample_json(
+        d,
+        &[
+            "--rgb",
+            "0.3,0.4,0.2",
+            "--method",
+            "grid",
+            "--grid-construction",
+            "maxent",
+            "--grid-resolution",
+            "6",
+        ],
+    );
+    assert_eq!(from_file["reflectance"], in_memory["reflectance"]);
+    assert_eq!(from_file["method"], "grid");
+    assert_eq!(from_file["status"], "exact");
+    assert!(from_file["delta_e2000"].as_f64().unwrap() < 1e-4);
+    // The default grid holds the paper's constructions, which differ.
+    let tetra = upsample_json(d, &["--rgb", "0.3,0.4,0.2", "--method", "grid", "--grid-resolution", "6"]);
+    assert_ne!(tetra["reflectance"], from_file["reflectance"]);
+    // The header names the construction; a contradicting request is refused.
+    let bytes = fs::read(d.join("m6.tsgrid")).unwrap();
+    assert!(String::from_utf8_lossy(&bytes[..4096.min(bytes.len())]).contains("\"construction\":\"maxent\""));
+    bad(d, &["upsample", "--hex", "#888888", "--method", "sigmoid", "--table", "m6.tsgrid"], &["grid"]);
+}
+
+#[test]
 fn sigmoid_tables_bake_and_answer_close_to_the_colour() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -17,7 +17,6 @@ use tetraspec::spectrum::read_spectra_csv;
 use super::CompareArgs;
 use super::style::{self, Figure, OutputArgs, drawing, palette};
 use crate::common::{BaseArgs, ViewingArgs};
-use tetraspec::methods::MethodKind;
 
 #[derive(ClapArgs)]
 pub struct Args {
@@ -144,7 +143,7 @@ pub fn run(args: Args) -> Result<()> {
     if refs.is_empty() {
         bail!("--reference: no spectra in the files given");
     }
-    let kinds = args.compare.kinds(&[MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid]);
+    let kinds = args.compare.kinds(&super::COMPARED);
     let ramps = Ramps { space, segments: args.ramps, ..Ramps::default() };
     let mut errors = Vec::new();
     let mut steps = Vec::new();
@@ -205,6 +204,8 @@ impl Figure for EvalFigure {
             let mut chart = ChartBuilder::on(area)
                 .caption(title, style::label_font())
                 .margin(12)
+                // Room for the last box's median label.
+                .margin_right(40)
                 .x_label_area_size(35)
                 .y_label_area_size(55)
                 .build_cartesian_2d(-0.5..n as f64 - 0.5, 0f64..top)

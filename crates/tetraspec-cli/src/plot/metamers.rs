@@ -19,7 +19,6 @@ use super::CompareArgs;
 use super::style::{self, Figure, LIGHTS, Light, OutputArgs, drawing};
 use crate::colours::{ColourArgs, Query};
 use crate::common::{BaseArgs, ViewingArgs};
-use tetraspec::methods::MethodKind;
 
 /// Most rows one figure holds.
 const MAX_ROWS: usize = 24;
@@ -87,7 +86,7 @@ pub fn run(args: Args) -> Result<()> {
         bail!("{} colours are too many for one plot (at most {MAX_ROWS})", queries.len());
     }
     let space = args.colours.space()?;
-    let kinds = args.compare.kinds(&[MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid]);
+    let kinds = args.compare.kinds(&super::COMPARED);
     let methods = args.compare.methods(&kinds, &colorimeter, &args.base, space)?;
     let lights = Light::all(colorimeter.observer())?;
     let mut rows = Vec::new();

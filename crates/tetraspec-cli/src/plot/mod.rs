@@ -69,6 +69,10 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
+/// The methods the comparing plots (eval, metamers, ramp) show unless `--method` says.
+pub const COMPARED: [MethodKind; 4] =
+    [MethodKind::Tetra, MethodKind::Maxent, MethodKind::Grid, MethodKind::Sigmoid];
+
 /// The methods a plot compares, and the resolution of the tables baked for them.
 #[derive(ClapArgs, Clone, Debug)]
 pub struct CompareArgs {

@@ -11,7 +11,6 @@ use clap::Args as ClapArgs;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use tetraspec::color::{RgbSpace, hex_to_linear_srgb, srgb_decode};
-use tetraspec::methods::MethodKind;
 
 use super::CompareArgs;
 use super::style::{self, Figure, LIGHTS, Light, OutputArgs, drawing};
@@ -84,7 +83,7 @@ pub fn run(args: Args) -> Result<()> {
     let colorimeter = args.viewing.colorimeter()?;
     let from = parse_colour(&args.from, "--from", space, args.encoded, &colorimeter)?;
     let to = parse_colour(&args.to, "--to", space, args.encoded, &colorimeter)?;
-    let kinds = args.compare.kinds(&[MethodKind::Tetra, MethodKind::Grid, MethodKind::Sigmoid]);
+    let kinds = args.compare.kinds(&super::COMPARED);
     let methods = args.compare.methods(&kinds, &colorimeter, &args.base, space)?;
     let lights = Light::all(colorimeter.observer())?;
     let colours: Vec<[f64; 3]> = (0..=args.steps)

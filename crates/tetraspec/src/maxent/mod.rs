@@ -185,6 +185,32 @@ impl Default for Options {
     }
 }
 
+/// The settings in a line, as `tetraspec info` and `eval` print them.
+///
+/// ```
+/// let o = tetraspec::maxent::Options::default();
+/// assert!(o.to_string().starts_with("rec2020, k 5, c 1.25"));
+/// ```
+impl std::fmt::Display for Options {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let tiers = if self.bouguer { "measured and Bouguer" } else { "measured" };
+        write!(
+            f,
+            "{}, k {}, c {} ({} scale), {} kernel, {tiers} spectra; surface spectra 1 in {} at prior {:e}, k {}, c {}; widened x{}",
+            self.space,
+            self.neighbours,
+            self.radius,
+            self.scale,
+            self.kernel,
+            self.surface_stride,
+            self.surface_weight,
+            self.surface_neighbours,
+            self.surface_radius,
+            self.widen
+        )
+    }
+}
+
 impl Options {
     fn check(&self) -> Result<()> {
         let bad = |m: String| Err(Error::InvalidParameter(format!("maxent: {m}")));
