@@ -96,7 +96,7 @@ fn command_line_queries(
 /// Reads a CSV of colours: X,Y,Z or R,G,B columns found by header, case-insensitive.
 fn read_colours(path: &Path, to_xyz: &dyn Fn([f64; 3]) -> Xyz) -> Result<Vec<Query>> {
     let file = path.display().to_string();
-    let text = std::fs::read(path).with_context(|| format!("{file}: cannot open"))?;
+    let text = tetraspec::input::read_bytes(path)?;
     let mut lines = LineCounter::new(&text);
     let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_slice());
     let header = reader.headers().with_context(|| format!("{file}:1: cannot read the header"))?.clone();

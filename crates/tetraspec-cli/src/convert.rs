@@ -26,8 +26,10 @@ use exr::prelude::{ReadChannels, ReadLayers, ReadSpecificChannel};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use tetraspec::color::srgb_decode;
+use tetraspec::input::Limits;
 use tetraspec::methods::{Method, RgbToSpectrum};
 use tetraspec::spectrum::{SAMPLES, wavelength};
+use tetraspec_render::texture::decode_image;
 
 use crate::output::check_writable;
 use crate::spectral_exr::{self, Layout, Strip};
@@ -209,7 +211,7 @@ pub struct InputImage {
 /// Reads a PNG, JPEG or OpenEXR image (see the module docs for what each is taken to hold).
 pub fn read_input(path: &Path) -> Result<InputImage> {
     let mut magic = [0_u8; 4];
-    let mut file = std::fs::File::open(path).map_err(|e| anyhow!("{}: cannot open: {e}", path.display()))?;
+    let (mut file, _) = tetraspec::input::open(path, &Limits::from_env()?)?;
     let is_exr = file.read_exact(&mut magic).is_ok() && magic == [0x76, 0x2f, 0x31, 0x01];
     drop(file);
     let image = if is_exr { read_exr(path)? } else { read_png_or_jpeg(path)? };
@@ -230,18 +232,10 @@ pub fn read_input(path: &Path) -> Result<InputImage> {
 }
 
 fn read_png_or_jpeg(path: &Path) -> Result<InputImage> {
-    let mut reader = image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .map_err(|e| anyhow!("{}: cannot open: {e}", path.display()))?;
-    let format = match reader.format() {
-        Some(image::ImageFormat::Png) => "PNG",
-        Some(image::ImageFormat::Jpeg) => "JPEG",
-        _ => bail!("{}: unsupported image format (expected PNG, JPEG or OpenEXR)", path.display()),
-    };
-    let mut limits = image::Limits::default();
-    limits.max_alloc = Some(8 << 30);
-    reader.limits(limits);
-    let img = reader.decode().map_err(|e| anyhow!("{}: cannot decode as {format}: {e}", path.display()))?;
+    let (format, img) = decode_image(path)?;
+    if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Jpeg) {
+        bail!("{}: unsupported image format {format:?} (expected PNG, JPEG or OpenEXR)", path.display());
+    }
     let (width, height) = (img.width() as usize, img.height() as usize);
     let alpha = img.color().has_alpha();
     let sixteen_bit = img.color().bytes_per_pixel() > img.color().channel_count();
@@ -269,6 +263,14 @@ fn read_png_or_jpeg(path: &Path) -> Result<InputImage> {
 }
 
 fn read_exr(path: &Path) -> Result<InputImage> {
+    // The header's size, checked before the pixels are allocated.
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| anyhow!("{}: cannot read the OpenEXR header: {e}", path.display()))?;
+    let limits = Limits::from_env()?;
+    for header in &meta.headers {
+        let size = header.layer_size;
+        limits.check_image(path, size.width() as u64, size.height() as u64)?;
+    }
     struct Collected {
         width: usize,
         alpha: bool,

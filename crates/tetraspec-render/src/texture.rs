@@ -4,6 +4,7 @@ use std::path::Path;
 
 use glam::Vec2;
 use tetraspec::color::srgb_decode;
+use tetraspec::input::Limits;
 
 use crate::error::{Error, Result};
 
@@ -13,6 +14,49 @@ pub struct Texture {
     width: usize,
     height: usize,
     texels: Vec<[f32; 3]>,
+}
+
+/// Decodes the image file at `path` (any format the `image` crate reads here: PNG, JPEG,
+/// OpenEXR) after checking, from its header, that it is a regular file within
+/// [`Limits::file_bytes`] and has at most [`Limits::pixels`] pixels, so that a crafted header
+/// cannot make the decoder allocate gigabytes. Returns the format found and the image.
+pub fn decode_image(path: &Path) -> tetraspec::Result<(image::ImageFormat, image::DynamicImage)> {
+    let fail = |message: String| tetraspec::Error::Input { path: path.to_path_buf(), message };
+    let limits = Limits::from_env()?;
+    let open = || -> tetraspec::Result<image::ImageReader<std::io::BufReader<std::fs::File>>> {
+        let (file, _) = tetraspec::input::open(path, &limits)?;
+        let mut reader = image::ImageReader::new(std::io::BufReader::new(file))
+            .with_guessed_format()
+            .map_err(|e| fail(e.to_string()))?;
+        // Content of no known format is taken for what its name says, to be named so.
+        if reader.format().is_none()
+            && let Ok(format) = image::ImageFormat::from_path(path)
+        {
+            reader.set_format(format);
+        }
+        Ok(reader)
+    };
+    let reader = open()?;
+    let format = reader
+        .format()
+        .ok_or_else(|| fail("unsupported image format (expected PNG, JPEG or OpenEXR)".into()))?;
+    let name = match format {
+        image::ImageFormat::Png => "PNG",
+        image::ImageFormat::Jpeg => "JPEG",
+        image::ImageFormat::OpenExr => "OpenEXR",
+        _ => format.extensions_str().first().copied().unwrap_or("its format"),
+    };
+    let decoding = |e: image::ImageError| fail(format!("cannot decode as {name}: {e}"));
+    let (width, height) = reader.into_dimensions().map_err(decoding)?;
+    limits.check_image(path, width.into(), height.into())?;
+    let mut reader = open()?;
+    // The decoder's own limit, as a second guard: four 32-bit channels a pixel, and as much again
+    // for its working copies.
+    let mut decoder_limits = image::Limits::default();
+    decoder_limits.max_alloc = Some(limits.pixels.saturating_mul(32).max(1 << 26));
+    reader.limits(decoder_limits);
+    let img = reader.decode().map_err(decoding)?;
+    Ok((format, img))
 }
 
 impl Texture {
@@ -30,12 +74,10 @@ impl Texture {
     /// Reads a PNG or JPEG (sRGB-encoded: decoded to linear) or OpenEXR (linear) image.
     pub fn read(path: &Path) -> Result<Self> {
         let fail = |message: String| Error::Texture { path: path.display().to_string(), message };
-        let img = image::ImageReader::open(path)
-            .map_err(|e| fail(e.to_string()))?
-            .with_guessed_format()
-            .map_err(|e| fail(e.to_string()))?
-            .decode()
-            .map_err(|e| fail(e.to_string()))?;
+        let (_, img) = decode_image(path).map_err(|e| match e {
+            tetraspec::Error::Input { message, .. } => fail(message),
+            other => other.into(),
+        })?;
         let linear = matches!(img.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
         let rgb = img.to_rgb32f();
         let (w, h) = (rgb.width() as usize, rgb.height() as usize);

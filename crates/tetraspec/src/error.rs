@@ -16,6 +16,15 @@ pub enum Error {
         /// What the operating system said (part of the message, so not also a `source`).
         error: std::io::Error,
     },
+    /// A file that is refused before it is read: not a regular file, larger than the limit,
+    /// not UTF-8 text, an image with more pixels than the limit ([`crate::input`]).
+    #[error("{}: {message}", path.display())]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// Why it is refused.
+        message: String,
+    },
     /// A CSV file (or text) is malformed at a known place.
     #[error("{file}:{line}: {}{message}", column.as_ref().map(|c| format!("column '{c}': ")).unwrap_or_default())]
     Csv {

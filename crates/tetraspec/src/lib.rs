@@ -85,6 +85,7 @@ pub mod color;
 pub mod construct;
 pub mod error;
 pub mod eval;
+pub mod input;
 pub mod maxent;
 pub mod methods;
 pub mod random;

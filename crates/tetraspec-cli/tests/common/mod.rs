@@ -3,6 +3,7 @@
 use std::process::{Command, Output};
 
 /// Runs `tetraspec ARGS` in the crate folder.
+#[allow(dead_code)]
 pub fn tetraspec(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_tetraspec"))
         .args(args)

@@ -160,8 +160,7 @@ struct ShapeSpec {
 
 /// Reads a scene file; relative paths in it are relative to its folder.
 pub fn read(path: &Path) -> Result<Scene> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+    let text = tetraspec::input::read_text(path)?;
     parse(&text, path)
 }
 
@@ -822,7 +821,11 @@ impl Context<'_> {
 
     fn mesh(&self, path: &Path, m: &Affine3A) -> std::result::Result<Vec<Shape>, String> {
         let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-        let (models, _) = tobj::load_obj(path, &opts).map_err(|e| e.to_string())?;
+        let bytes = tetraspec::input::read_bytes(path).map_err(|e| e.to_string())?;
+        // Materials come from the scene, never from the OBJ's own library.
+        let no_materials = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
+        let (models, _) =
+            tobj::load_obj_buf(&mut bytes.as_slice(), &opts, no_materials).map_err(|e| e.to_string())?;
         let mut out = Vec::new();
         // A mirroring transform flips the winding: undo it, so that the normal stays the
         // transformed one (as for rectangles and cubes).

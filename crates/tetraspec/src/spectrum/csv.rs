@@ -40,8 +40,7 @@ impl SpectraTable {
 
 /// Reads a CSV file of spectra (either layout, see the module docs).
 pub fn read_spectra_csv(path: &Path) -> Result<SpectraTable> {
-    let text =
-        std::fs::read_to_string(path).map_err(|error| Error::Io { path: path.to_path_buf(), error })?;
+    let text = crate::input::read_text(path)?;
     parse_spectra_csv(&text, &path.display().to_string())
 }
 

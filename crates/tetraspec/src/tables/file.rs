@@ -192,7 +192,7 @@ pub fn parse_table(bytes: &[u8], name: &str) -> Result<(TableHeader, Vec<f32>)> 
 
 /// Reads a table file.
 pub fn read_table(path: &Path) -> Result<(TableHeader, Vec<f32>)> {
-    let bytes = std::fs::read(path).map_err(|error| Error::Io { path: path.to_path_buf(), error })?;
+    let bytes = crate::input::read_bytes(path)?;
     parse_table(&bytes, &path.display().to_string())
 }
 
