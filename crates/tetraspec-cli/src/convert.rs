@@ -20,6 +20,8 @@
 
 use std::io::{IsTerminal, Read};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use anyhow::{Result, anyhow, bail};
 use exr::prelude::{ReadChannels, ReadLayers, ReadSpecificChannel};
@@ -97,6 +99,10 @@ pub fn provenance_attributes(
     attributes
 }
 
+/// The header attribute counting the pixels whose colour no reflectance has: clamped to a
+/// table's cube or mapped onto the base's hull before their spectra were made.
+pub const MAPPED_ATTRIBUTE: &str = "tetraspecMappedPixels";
+
 /// Converts `args.input` to a spectral EXR at `args.output` with `method`'s lookups in linear
 /// RGB of `--space`, writing `attributes` into the header.
 fn convert(args: &Args, method: std::sync::Arc<dyn Method>, attributes: &[(String, String)]) -> Result<()> {
@@ -105,8 +111,10 @@ fn convert(args: &Args, method: std::sync::Arc<dyn Method>, attributes: &[(Strin
     let space: tetraspec::color::RgbSpace = args.space.parse()?;
     let input = read_input(&args.input)?;
     method.prepare(input.pixels.len());
+    let table = method.kind().is_table();
     let lookup = method.lookup(space)?;
     let method = lookup.as_ref();
+    let mapped = Arc::new(AtomicU32::new(0));
     let layout = Layout {
         width: input.width,
         height: input.height,
@@ -115,6 +123,7 @@ fn convert(args: &Args, method: std::sync::Arc<dyn Method>, attributes: &[(Strin
         rgb_space: Some(space),
         emissive: false,
         attributes: attributes.to_vec(),
+        counts: vec![(MAPPED_ATTRIBUTE.to_string(), Arc::clone(&mapped))],
     };
     let bar = if std::io::stderr().is_terminal() {
         ProgressBar::new(input.height as u64)
@@ -131,17 +140,29 @@ fn convert(args: &Args, method: std::sync::Arc<dyn Method>, attributes: &[(Strin
         args.force,
         &layout,
         |strip| {
-            fill_strip(&input, &layout, method, strip);
+            let n = fill_strip(&input, &layout, method, strip);
+            mapped.fetch_add(n, Ordering::Relaxed);
             Ok(())
         },
         |lines| bar.inc(lines as u64),
     );
     bar.finish_and_clear();
-    result
+    result?;
+    let n = mapped.load(Ordering::Relaxed);
+    if n > 0 {
+        let how = if table { "clamped to the table's cube" } else { "mapped onto the base's hull" };
+        eprintln!(
+            "tetraspec: note: {n} of {} pixels have colours no reflectance has (outside the unit cube of {space}); \
+             their spectra are of the colours {how} ({MAPPED_ATTRIBUTE} in the header)",
+            input.pixels.len()
+        );
+    }
+    Ok(())
 }
 
-/// The reflectances, RGB and alpha of one strip, in parallel over its pixels.
-fn fill_strip(input: &InputImage, layout: &Layout, method: &dyn RgbToSpectrum, strip: Strip<'_>) {
+/// The reflectances, RGB and alpha of one strip, in parallel over its pixels; returns how many
+/// of its colours had to be brought onto what a reflectance can have.
+fn fill_strip(input: &InputImage, layout: &Layout, method: &dyn RgbToSpectrum, strip: Strip<'_>) -> u32 {
     let n = layout.wavelengths_nm.len();
     let stride = layout.values_per_pixel();
     let canonical = n == SAMPLES
@@ -149,21 +170,28 @@ fn fill_strip(input: &InputImage, layout: &Layout, method: &dyn RgbToSpectrum, s
     let lambdas: Vec<f32> = layout.wavelengths_nm.iter().map(|&w| w as f32).collect();
     debug_assert_eq!(strip.values.len(), strip.lines * strip.width * stride);
     let first = strip.first_line * strip.width;
-    strip.values.par_chunks_mut(stride).enumerate().for_each(|(i, px)| {
-        let [r, g, b, a] = input.pixels[first + i];
-        let rgb = [r, g, b];
-        if canonical {
-            let mut s = [0.0_f32; SAMPLES];
-            method.spectrum(rgb, &mut s);
-            px[..n].copy_from_slice(&s);
-        } else {
-            method.values(rgb, &lambdas, &mut px[..n]);
-        }
-        px[n..n + 3].copy_from_slice(&rgb);
-        if layout.alpha {
-            px[n + 3] = a;
-        }
-    });
+    strip
+        .values
+        .par_chunks_mut(stride)
+        .enumerate()
+        .map(|(i, px)| {
+            let [r, g, b, a] = input.pixels[first + i];
+            let rgb = [r, g, b];
+            let mapped = if canonical {
+                let mut s = [0.0_f32; SAMPLES];
+                let mapped = method.spectrum_mapped(rgb, &mut s);
+                px[..n].copy_from_slice(&s);
+                mapped
+            } else {
+                method.values_mapped(rgb, &lambdas, &mut px[..n])
+            };
+            px[n..n + 3].copy_from_slice(&rgb);
+            if layout.alpha {
+                px[n + 3] = a;
+            }
+            u32::from(mapped)
+        })
+        .sum()
 }
 
 /// The wavelengths of `START:END:STEP` (nm): START, START + STEP, ... up to END.

@@ -200,6 +200,7 @@ fn write_spectral(path: &std::path::Path, image: &Image, force: bool) -> Result<
         rgb_space: Some(RgbSpace::Srgb),
         emissive: true,
         attributes: Vec::new(),
+        counts: Vec::new(),
     };
     let n = bands.count;
     let stride = layout.values_per_pixel();

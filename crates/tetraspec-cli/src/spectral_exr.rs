@@ -48,6 +48,8 @@
 
 use std::io::{Seek, Write};
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use anyhow::{Result, anyhow, bail};
 use exr::block::BlockIndex;
@@ -194,6 +196,9 @@ pub struct Layout {
     pub emissive: bool,
     /// More string attributes for the header: how the image was made (`tetraspecMethod`, ...).
     pub attributes: Vec<(String, String)>,
+    /// Integer attributes whose values are known only when every pixel is made (how many were
+    /// mapped, say): [`write_file`] writes each counter's final value into the header.
+    pub counts: Vec<(String, Arc<AtomicU32>)>,
 }
 
 impl Layout {
@@ -280,6 +285,9 @@ fn header(layout: &Layout, plan: &[(String, usize)]) -> (Header, usize) {
             .own_attributes
             .other
             .insert(Text::from(name.as_str()), AttributeValue::Text(Text::from(value.as_str())));
+    }
+    for (name, _) in &layout.counts {
+        header.own_attributes.other.insert(Text::from(name.as_str()), AttributeValue::I32(0));
     }
     if let Some(space) = layout.rgb_space {
         let v = |c: tetraspec::color::Chromaticity| Vec2(c.x as f32, c.y as f32);
@@ -385,15 +393,46 @@ pub fn write_file(
     let mut fill = fill;
     write_file_atomically(path, force, |out| {
         let noting_fill = |strip: Strip<'_>| fill(strip).inspect_err(|_| fill_failed = true);
-        write(out, layout, noting_fill, progress).map_err(|e| {
-            // A failure to produce the pixels is the caller's; anything else is the output's.
-            if fill_failed {
-                e
-            } else {
-                WriteFailure(format!("{}: write failed: {e:#}", path.display())).into()
-            }
-        })
+        write(&mut *out, layout, noting_fill, progress)
+            .and_then(|()| write_counts(out, &layout.counts))
+            .map_err(|e| {
+                // A failure to produce the pixels is the caller's; anything else is the output's.
+                if fill_failed {
+                    e
+                } else {
+                    WriteFailure(format!("{}: write failed: {e:#}", path.display())).into()
+                }
+            })
     })
+}
+
+/// Overwrites the placeholder value of each integer attribute in `counts` in the header at the
+/// start of the finished file with the counter's value. The header was written with 0, so the
+/// file's size and layout stay as they are.
+fn write_counts(out: &mut crate::output::OutFile<'_>, counts: &[(String, Arc<AtomicU32>)]) -> Result<()> {
+    use std::io::{Read, SeekFrom};
+    if counts.is_empty() {
+        return Ok(());
+    }
+    out.flush()?;
+    let file = out.get_mut();
+    let end = file.stream_position()?;
+    file.seek(SeekFrom::Start(0))?;
+    // The header lies within its first bytes: attributes and channel names, well under 64 KB
+    // even with hundreds of bands.
+    let mut head = Vec::new();
+    (&mut **file).take(1 << 16).read_to_end(&mut head)?;
+    for (name, counter) in counts {
+        // An attribute: its name, NUL, its type name, NUL, the value's size (4), the value.
+        let key = [name.as_bytes(), b"\0int\0", &4_i32.to_le_bytes()].concat();
+        let at = head.windows(key.len()).position(|w| w == key.as_slice()).map(|i| i + key.len());
+        let Some(at) = at else { bail!("the header holds no attribute {name}") };
+        let value = i32::try_from(counter.load(Ordering::Relaxed)).unwrap_or(i32::MAX);
+        file.seek(SeekFrom::Start(at as u64))?;
+        file.write_all(&value.to_le_bytes())?;
+    }
+    file.seek(SeekFrom::Start(end))?;
+    Ok(())
 }
 
 /// A spectral image read whole into memory.
@@ -555,6 +594,7 @@ mod tests {
             rgb_space: Some(RgbSpace::Srgb),
             emissive: false,
             attributes: vec![("tetraspecMethod".into(), "test".into())],
+            counts: Vec::new(),
         }
     }
 

@@ -169,3 +169,105 @@ fn text_inputs_that_are_not_utf8_name_the_place() {
     fs::write(d.join("s.toml"), b"[render]\nwidth = 8 # \xff\n").unwrap();
     refused(d, &[], &["render", "s.toml", "-o", "r.png"], &["s.toml", "not UTF-8", "line 2"]);
 }
+
+/// An uncompressed OpenEXR of one row with these linear RGB pixels.
+fn exr_row(path: &Path, pixels: &[[f32; 3]]) {
+    use exr::prelude::*;
+    let pixels = pixels.to_vec();
+    let layer = Layer::new(
+        (pixels.len(), 1),
+        LayerAttributes::named("rgb"),
+        Encoding::UNCOMPRESSED,
+        SpecificChannels::rgb(move |p: Vec2<usize>| {
+            let [r, g, b] = pixels[p.x()];
+            (r, g, b)
+        }),
+    );
+    Image::from_layer(layer).write().to_file(path).unwrap();
+}
+
+/// The reflectance bands of each pixel of a spectral EXR, and its count of mapped pixels.
+fn spectral_pixels(path: &Path) -> (Vec<Vec<f32>>, i32) {
+    use exr::prelude::*;
+    let image = read_all_flat_layers_from_file(path).unwrap();
+    let layer = &image.layer_data[0];
+    let bands: Vec<&FlatSamples> = layer
+        .channel_data
+        .list
+        .iter()
+        .filter(|c| c.name.to_string().starts_with("T."))
+        .map(|c| &c.sample_data)
+        .collect();
+    let n = layer.size.area();
+    let pixels = (0..n)
+        .map(|i| {
+            bands
+                .iter()
+                .map(|s| match s {
+                    FlatSamples::F32(v) => v[i],
+                    other => panic!("bands are f32, not {other:?}"),
+                })
+                .collect()
+        })
+        .collect();
+    let count = match layer.attributes.other.get(&Text::from("tetraspecMappedPixels")) {
+        Some(AttributeValue::I32(v)) => *v,
+        other => panic!("tetraspecMappedPixels: {other:?}"),
+    };
+    (pixels, count)
+}
+
+#[test]
+fn colours_no_reflectance_has_are_brought_onto_the_range_counted_and_reported_never_black() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // An HDR highlight, a texel below black, an ordinary colour and a saturated one outside sRGB.
+    exr_row(&d.join("hdr.exr"), &[[1e7, 1e7, 1e7], [-0.2, -0.1, -0.3], [0.4, 0.2, 0.1], [1.3, 0.1, 0.05]]);
+    for (method, extra) in [("tetra", None), ("maxent", None), ("grid", Some("4")), ("sigmoid", Some("8"))] {
+        let out = format!("{method}.exr");
+        let mut args = vec!["convert", "hdr.exr", "-o", out.as_str(), "--method", method];
+        if let Some(r) = extra {
+            args.extend([if method == "grid" { "--grid-resolution" } else { "--sigmoid-resolution" }, r]);
+        }
+        let run = run(d, &[], &args);
+        assert_eq!(run.status.code(), Some(0), "{}", describe(&args, &run));
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        let (pixels, count) = spectral_pixels(&d.join(&out));
+        // Tables clamp everything outside their cube; a direct method answers the saturated red
+        // exactly (a reflectance has it) and maps only what no reflectance has.
+        let expected = if extra.is_some() { 3 } else { 2 };
+        assert_eq!(count, expected, "{method}");
+        assert!(stderr.contains(&format!("note: {expected} of 4 pixels")), "{method}: {stderr}");
+        // The highlight becomes the brightest reflectance (white), the negative texel black's.
+        let mean = |p: &[f32]| p.iter().sum::<f32>() / p.len() as f32;
+        assert!(mean(&pixels[0]) > 0.95, "{method}: highlight {:?}", &pixels[0][..4]);
+        assert!(mean(&pixels[1]) < 0.05, "{method}: below black {:?}", &pixels[1][..4]);
+        assert!(pixels.iter().flatten().all(|v| (0.0..=1.0).contains(v)), "{method}");
+        // The saturated red keeps its hue: more reflectance at 650 nm than at 450 nm.
+        assert!(pixels[3][54] > pixels[3][14] + 0.3, "{method}: {:?}", pixels[3]);
+    }
+    // upsample takes the same colour and says it was mapped rather than refusing it.
+    let run = run(d, &[], &["upsample", "--rgb", "1e7,1e7,1e7", "--format", "csv"]);
+    assert_eq!(run.status.code(), Some(0), "{}", describe(&["upsample"], &run));
+    assert!(String::from_utf8_lossy(&run.stdout).contains("mapped"));
+}
+
+#[test]
+fn an_illuminant_of_one_spectral_line_is_refused_for_what_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fs::write(d.join("spike.csv"), "wavelength,spike\n380,0\n550,0\n555,100\n560,0\n780,0\n").unwrap();
+    fs::write(
+        d.join("two.csv"),
+        "wavelength,two\n380,0\n445,0\n450,50\n455,0\n600,0\n605,80\n610,0\n780,0\n",
+    )
+    .unwrap();
+    for light in ["spike.csv", "two.csv"] {
+        refused(
+            d,
+            &[],
+            &["upsample", "--hex", "#808080", "--illuminant", light],
+            &[light, "too few wavelengths"],
+        );
+    }
+}

@@ -265,7 +265,8 @@ fn outputs_never_replace_devices_or_folders() {
 fn unrealistic_inputs_are_refused_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    bad(d, &["upsample", "--xyz", "1e200,1e200,1e200"], &["too large"]);
+    // However bright, a finite colour is mapped onto what a reflectance can have, not refused.
+    assert!(ok(d, &["upsample", "--xyz", "1e200,1e200,1e200"]).contains("mapped (tetra mapped-to-hull)"));
     bad(
         d,
         &["upsample", "--hex", "#888", "--surface-spectra", "18446744073709551615"],

@@ -49,8 +49,8 @@ impl Default for Colorimeter {
 impl Colorimeter {
     /// A colorimeter for `illuminant` seen by `observer`.
     ///
-    /// Fails if the illuminant has no power where the observer sees (N = 0) or has negative or
-    /// non-finite values.
+    /// Fails if the illuminant has no power where the observer sees (N = 0), has negative or
+    /// non-finite values, or lights too few wavelengths for colours to span three dimensions.
     ///
     /// ```
     /// use tetraspec::cie::{Colorimeter, Illuminant, Observer};
@@ -76,7 +76,22 @@ impl Colorimeter {
                 illuminant.name()
             )));
         }
-        let weights = [xb, yb, zb].map(|cmf| std::array::from_fn(|i| spd[i] * cmf.values()[i] / norm));
+        let weights: [[f64; SAMPLES]; 3] =
+            [xb, yb, zb].map(|cmf| std::array::from_fn(|i| spd[i] * cmf.values()[i] / norm));
+        // Reflectances are told apart only if the three weighted colour-matching functions are
+        // independent: a light of one or two spectral lines makes every colour lie on a line or
+        // a plane, where no construction can work. Their Gram matrix then is singular.
+        let gram = DMat3::from_cols_array_2d(&std::array::from_fn(|j| {
+            std::array::from_fn(|k| (0..SAMPLES).map(|i| weights[j][i] * weights[k][i]).sum())
+        }));
+        let scale = (gram.x_axis.x + gram.y_axis.y + gram.z_axis.z) / 3.0;
+        if gram.determinant() <= 1e-9 * scale.powi(3) {
+            return Err(Error::InvalidSpectrum(format!(
+                "illuminant '{}' lights too few wavelengths to tell colours apart (its colours would \
+                 lie on a line or a plane); give a spectrum with power across the visible range",
+                illuminant.name()
+            )));
+        }
         let white = Xyz::new(weights[0].iter().sum(), weights[1].iter().sum(), weights[2].iter().sum());
         let to_xyz = RgbSpace::ALL.map(|space| {
             if space.white_illuminant() == Some(illuminant.name()) {

@@ -607,21 +607,20 @@ impl Tier {
     }
 }
 
-/// The largest XYZ component accepted: a million times the white's luminance is far beyond
-/// any colour a reflectance or a display can mean, and keeps CIELAB arithmetic finite.
+/// The largest XYZ component constructed from: a million times the white's luminance is far
+/// beyond any colour a reflectance can have. A brighter colour (an HDR highlight, say) is
+/// scaled down to it, keeping its chromaticity, and then mapped onto the hull like any other
+/// colour no reflectance has: it is answered as `mapped`, never refused and never black.
 pub const MAX_XYZ: f64 = 1e6;
 
-fn finite(xyz: Xyz) -> Result<DVec3> {
+/// `xyz` as a vector: refused if not finite, scaled down to [`MAX_XYZ`] if beyond it.
+pub(crate) fn finite(xyz: Xyz) -> Result<DVec3> {
     if !xyz.is_finite() {
         return Err(Error::InvalidColor(format!("XYZ {:?} has a non-finite component", xyz.to_array())));
     }
-    if xyz.to_array().iter().any(|v| v.abs() > MAX_XYZ) {
-        return Err(Error::InvalidColor(format!(
-            "XYZ {:?} is too large (components must be within +-{MAX_XYZ:e})",
-            xyz.to_array()
-        )));
-    }
-    Ok(xyz.to_vec3())
+    let p = xyz.to_vec3();
+    let largest = p.abs().max_element();
+    Ok(if largest > MAX_XYZ { p * (MAX_XYZ / largest) } else { p })
 }
 
 fn column(x: DVec3) -> [f64; 4] {

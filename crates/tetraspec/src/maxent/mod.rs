@@ -503,10 +503,8 @@ impl Maxent {
     /// The spectrum for an XYZ colour, with its neighbours found by `search`
     /// ([`Search::Scan`] is the reference the tests compare the index against).
     pub fn answer_xyz_with(&self, xyz: Xyz, search: Search) -> Result<Answer> {
-        if !xyz.is_finite() {
-            return Err(Error::InvalidColor(format!("XYZ {:?} has a non-finite component", xyz.to_array())));
-        }
-        let x = xyz.to_vec3();
+        // Refused if not finite, scaled down if beyond what the construction takes.
+        let x = crate::construct::finite(xyz)?;
         let q = self.map.apply(x);
         // Exact to rounding: a blend's colour is within this of x in every component.
         let tolerance = 1e-14 * x.abs().max_element().max(1.0);

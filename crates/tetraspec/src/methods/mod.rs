@@ -352,17 +352,36 @@ pub trait RgbToSpectrum: Send + Sync {
             *o = self.value(rgb, crate::spectrum::wavelength(i) as f32);
         }
     }
+
+    /// [`RgbToSpectrum::spectrum`], and whether `rgb` had to be brought onto what a reflectance
+    /// can have first: clamped to a table's unit cube, or mapped onto a direct method's hull.
+    /// Converters count these to report them. The default is the table's rule, the cube.
+    ///
+    /// ```
+    /// use tetraspec::methods::RgbToSpectrum;
+    /// let grid = &*tetraspec::tables::grid::DEFAULT_SRGB;
+    /// let mut s = [0.0; tetraspec::spectrum::SAMPLES];
+    /// assert!(!grid.spectrum_mapped([0.2, 0.5, 0.3], &mut s));
+    /// assert!(grid.spectrum_mapped([1e7, 1e7, 1e7], &mut s));
+    /// assert!(s.iter().all(|v| (0.99..=1.0).contains(v))); // white, not black
+    /// ```
+    fn spectrum_mapped(&self, rgb: [f32; 3], out: &mut [f32; SAMPLES]) -> bool {
+        self.spectrum(rgb, out);
+        !crate::tables::inside_cube(rgb)
+    }
+
+    /// [`RgbToSpectrum::values`], and whether `rgb` was brought onto what a reflectance can
+    /// have, as [`RgbToSpectrum::spectrum_mapped`] says.
+    fn values_mapped(&self, rgb: [f32; 3], lambdas_nm: &[f32], out: &mut [f32]) -> bool {
+        self.values(rgb, lambdas_nm, out);
+        !crate::tables::inside_cube(rgb)
+    }
 }
 
-/// The largest linear RGB component [`DirectRgb`] passes on: far beyond any reflectance's
-/// colour, and small enough that the colour stays inside [`crate::construct::MAX_XYZ`] in
-/// every working space.
-pub const DIRECT_RGB_LIMIT: f32 = 1e5;
-
 /// A direct method's fast path for linear RGB of one space: each lookup constructs the
-/// spectrum (microseconds, allocating in the construction's rarer steps). Non-finite
-/// components count as 0 and components are limited to +-[`DIRECT_RGB_LIMIT`], so that
-/// every input has an answer: colours no reflectance has are mapped onto the hull.
+/// spectrum (microseconds, allocating in the construction's rarer steps). A NaN component
+/// counts as 0 and an infinite one as the largest `f32`, so that every input has an answer:
+/// colours no reflectance has, however bright, are mapped onto the hull.
 #[derive(Clone, Debug)]
 pub struct DirectRgb<M> {
     method: Arc<M>,
@@ -375,12 +394,16 @@ impl<M: Method> DirectRgb<M> {
         DirectRgb { method, space }
     }
 
-    fn construct(&self, rgb: [f32; 3]) -> Spectrum {
-        let rgb = rgb.map(|v| if v.is_nan() { 0.0 } else { v.clamp(-DIRECT_RGB_LIMIT, DIRECT_RGB_LIMIT) });
+    fn answer(&self, rgb: [f32; 3]) -> Answer {
+        let rgb = rgb.map(|v| if v.is_nan() { 0.0 } else { v.clamp(f32::MIN, f32::MAX) });
         match self.method.answer_rgb(self.space, rgb.map(f64::from)) {
-            Ok(a) => a.spectrum,
-            Err(e) => unreachable!("a finite colour within the limits is always answered: {e}"),
+            Ok(a) => a,
+            Err(e) => unreachable!("a finite colour is always answered: {e}"),
         }
+    }
+
+    fn construct(&self, rgb: [f32; 3]) -> Spectrum {
+        self.answer(rgb).spectrum
     }
 }
 
@@ -405,6 +428,22 @@ impl<M: Method> RgbToSpectrum for DirectRgb<M> {
         for (o, v) in out.iter_mut().zip(s.values()) {
             *o = *v as f32;
         }
+    }
+
+    fn spectrum_mapped(&self, rgb: [f32; 3], out: &mut [f32; SAMPLES]) -> bool {
+        let a = self.answer(rgb);
+        for (o, v) in out.iter_mut().zip(a.spectrum.values()) {
+            *o = *v as f32;
+        }
+        a.status() == Status::Mapped
+    }
+
+    fn values_mapped(&self, rgb: [f32; 3], lambdas_nm: &[f32], out: &mut [f32]) -> bool {
+        let a = self.answer(rgb);
+        for (o, &l) in out.iter_mut().zip(lambdas_nm) {
+            *o = a.spectrum.value_at(f64::from(l)) as f32;
+        }
+        a.status() == Status::Mapped
     }
 }
 
