@@ -21,10 +21,17 @@ pub struct Texture {
 /// [`Limits::file_bytes`] and has at most [`Limits::pixels`] pixels, so that a crafted header
 /// cannot make the decoder allocate gigabytes. Returns the format found and the image.
 pub fn decode_image(path: &Path) -> tetraspec::Result<(image::ImageFormat, image::DynamicImage)> {
+    decode_image_with(path, &Limits::from_env()?)
+}
+
+/// [`decode_image`] within `limits` rather than the environment's.
+pub fn decode_image_with(
+    path: &Path,
+    limits: &Limits,
+) -> tetraspec::Result<(image::ImageFormat, image::DynamicImage)> {
     let fail = |message: String| tetraspec::Error::Input { path: path.to_path_buf(), message };
-    let limits = Limits::from_env()?;
     let open = || -> tetraspec::Result<image::ImageReader<std::io::BufReader<std::fs::File>>> {
-        let (file, _) = tetraspec::input::open(path, &limits)?;
+        let (file, _) = tetraspec::input::open(path, limits)?;
         let mut reader = image::ImageReader::new(std::io::BufReader::new(file))
             .with_guessed_format()
             .map_err(|e| fail(e.to_string()))?;
