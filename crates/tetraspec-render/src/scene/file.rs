@@ -5,6 +5,7 @@
 //! missing texture, an unknown material, a negative radius) while building, with the line of
 //! the table it is in.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -31,6 +32,16 @@ pub const MAX_RESOLUTION: u32 = 16384;
 pub const MAX_PIXELS: u64 = 1 << 26;
 /// Most primitives of a scene (the BVH holds up to 2^27).
 pub const MAX_PRIMITIVES: usize = 1 << 26;
+/// Largest magnitude of a length or coordinate in a scene (positions, radii, translations,
+/// scales, matrix entries): far beyond any scene, and small enough that squares and sums of
+/// them stay accurate in `f32`.
+pub const MAX_LENGTH: f32 = 1e6;
+/// Largest magnitude of a rotation angle, in degrees.
+pub const MAX_ANGLE: f32 = 360.0;
+/// Largest RGB component of a colour or an emission.
+pub const MAX_RGB: f32 = 1e6;
+/// Largest `scale` of an emission.
+pub const MAX_EMISSION_SCALE: f32 = 1e12;
 /// Longest path accepted (`max_depth`, `rr_depth`).
 pub const MAX_DEPTH: u32 = 1000;
 /// Most samples per pixel accepted.
@@ -166,15 +177,24 @@ pub fn read(path: &Path) -> Result<Scene> {
 
 /// Parses a scene from its text; `path` names it in errors and anchors relative paths.
 pub fn parse(text: &str, path: &Path) -> Result<Scene> {
-    let ctx = Context { text, path, dir: path.parent().map(Path::to_path_buf).unwrap_or_default() };
+    let ctx = Context {
+        text,
+        path,
+        dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+        inputs: RefCell::new(vec![path.to_path_buf()]),
+    };
     let file: SceneFile = toml::from_str(text).map_err(|e| ctx.parse_error(&e))?;
-    ctx.build(file)
+    let mut scene = ctx.build(file)?;
+    scene.set_inputs(ctx.inputs.into_inner());
+    Ok(scene)
 }
 
 struct Context<'a> {
     text: &'a str,
     path: &'a Path,
     dir: PathBuf,
+    /// Every file the scene names, for the command line to keep its outputs off them.
+    inputs: RefCell<Vec<PathBuf>>,
 }
 
 impl Context<'_> {
@@ -236,7 +256,9 @@ impl Context<'_> {
 
     fn resolve(&self, p: &str) -> PathBuf {
         let p = Path::new(p);
-        if p.is_absolute() { p.to_path_buf() } else { self.dir.join(p) }
+        let p = if p.is_absolute() { p.to_path_buf() } else { self.dir.join(p) };
+        self.inputs.borrow_mut().push(p.clone());
+        p
     }
 
     fn build(&self, file: SceneFile) -> Result<Scene> {
@@ -255,15 +277,15 @@ impl Context<'_> {
             seed: render.seed.unwrap_or(defaults.seed),
         };
         let (width, height) = (render.width.unwrap_or(256), render.height.unwrap_or(256));
-        for (field, v, hi) in [
-            ("spp", settings.spp, MAX_SPP),
-            ("max_depth", settings.max_depth, MAX_DEPTH),
-            ("rr_depth", settings.rr_depth.max(1), MAX_DEPTH),
-            ("width", width, MAX_RESOLUTION),
-            ("height", height, MAX_RESOLUTION),
+        for (field, v, lo, hi) in [
+            ("spp", settings.spp, 1, MAX_SPP),
+            ("max_depth", settings.max_depth, 1, MAX_DEPTH),
+            ("rr_depth", settings.rr_depth, 0, MAX_DEPTH),
+            ("width", width, 1, MAX_RESOLUTION),
+            ("height", height, 1, MAX_RESOLUTION),
         ] {
-            if !(1..=hi).contains(&v) {
-                return Err(self.at(&rspan, "render", field, format!("must be from 1 to {hi}")));
+            if !(lo..=hi).contains(&v) {
+                return Err(self.at(&rspan, "render", field, format!("must be from {lo} to {hi}")));
             }
         }
         if width > MAX_RESOLUTION || height > MAX_RESOLUTION {
@@ -291,8 +313,8 @@ impl Context<'_> {
             return Err(self.at(&cspan, "camera", "fov", "must be between 0 and 180 degrees"));
         }
         for (field, v) in [("position", position), ("look_at", look_at), ("up", up)] {
-            if !v.is_finite() {
-                return Err(self.at(&cspan, "camera", field, "must be finite"));
+            if !within(v, MAX_LENGTH) {
+                return Err(self.at(&cspan, "camera", field, LENGTHS));
             }
         }
         let Some(view) = (look_at - position).try_normalize() else {
@@ -422,8 +444,8 @@ impl Context<'_> {
             _ => return Err(self.at(span, name, "", format!("give only one of {ONE_OF}"))),
         }
         if let Some(rgb) = m.rgb {
-            if rgb.iter().any(|v| !v.is_finite() || *v < 0.0) {
-                return Err(self.at(span, name, "rgb", "components must be finite and not negative"));
+            if rgb.iter().any(|v| !(0.0..=MAX_RGB).contains(v)) {
+                return Err(self.at(span, name, "rgb", format!("components must be from 0 to {MAX_RGB:e}")));
             }
             return Ok(Reflectance::from_rgb(rgb, table.as_ref()));
         }
@@ -622,8 +644,13 @@ impl Context<'_> {
                 "needs exactly one of `illuminant`, `blackbody`, `rgb`, `spectrum`",
             ));
         }
-        if !(e.scale.is_finite() && e.scale >= 0.0) {
-            return Err(self.at(span, name, "scale", "must be a finite number, not negative"));
+        if !(0.0..=MAX_EMISSION_SCALE).contains(&e.scale) {
+            return Err(self.at(
+                span,
+                name,
+                "scale",
+                format!("must be a number from 0 to {MAX_EMISSION_SCALE:e}"),
+            ));
         }
         let spd = if let Some(n) = &e.illuminant {
             spectral::illuminant(n).map_err(|err| self.at(span, name, "illuminant", err))?
@@ -633,8 +660,8 @@ impl Context<'_> {
             }
             spectral::blackbody(k)
         } else if let Some(rgb) = e.rgb {
-            if rgb.iter().any(|v| !v.is_finite() || *v < 0.0) {
-                return Err(self.at(span, name, "rgb", "components must be finite and not negative"));
+            if rgb.iter().any(|v| !(0.0..=MAX_RGB).contains(v)) {
+                return Err(self.at(span, name, "rgb", format!("components must be from 0 to {MAX_RGB:e}")));
             }
             rgb_emission(rgb, table)
         } else {
@@ -667,6 +694,9 @@ impl Context<'_> {
                     "give either `to_world` or translate/rotate/scale, not both",
                 ));
             }
+            if !m.iter().flatten().all(|v| v.abs() <= MAX_LENGTH) {
+                return Err(self.at(span, name, "to_world", LENGTHS));
+            }
             if m[3] != [0.0, 0.0, 0.0, 1.0] {
                 return Err(self.at(
                     span,
@@ -683,15 +713,16 @@ impl Context<'_> {
                 Some(Scale::Uniform(k)) => Vec3::splat(k),
                 Some(Scale::Axes(a)) => Vec3::from(a),
             };
-            let finite = [
-                ("translate", s.translate.is_none_or(|t| t.iter().all(|v| v.is_finite()))),
-                ("rotate_x", s.rotate_x.is_none_or(f32::is_finite)),
-                ("rotate_y", s.rotate_y.is_none_or(f32::is_finite)),
-                ("rotate_z", s.rotate_z.is_none_or(f32::is_finite)),
-                ("scale", scale.is_finite()),
+            let angle = |a: Option<f32>| a.is_none_or(|a| a.abs() <= MAX_ANGLE);
+            let fields = [
+                ("translate", s.translate.is_none_or(|t| within(Vec3A::from(t), MAX_LENGTH)), LENGTHS),
+                ("rotate_x", angle(s.rotate_x), ANGLES),
+                ("rotate_y", angle(s.rotate_y), ANGLES),
+                ("rotate_z", angle(s.rotate_z), ANGLES),
+                ("scale", within(scale.into(), MAX_LENGTH), LENGTHS),
             ];
-            if let Some((field, _)) = finite.iter().find(|(_, ok)| !ok) {
-                return Err(self.at(span, name, field, "must be finite"));
+            if let Some((field, _, message)) = fields.iter().find(|(_, ok, _)| !ok) {
+                return Err(self.at(span, name, field, message));
             }
             let rot = glam::Quat::from_rotation_z(s.rotate_z.unwrap_or(0.0).to_radians())
                 * glam::Quat::from_rotation_y(s.rotate_y.unwrap_or(0.0).to_radians())
@@ -705,7 +736,7 @@ impl Context<'_> {
                 span,
                 name,
                 field,
-                "the transform must be finite and invertible (no zero scale)",
+                format!("the transform must be invertible: its determinant is {det:e}, at least 1e-12 in magnitude is needed (no zero scale)"),
             ));
         }
         Ok(m)
@@ -731,15 +762,15 @@ impl Context<'_> {
         const TRANSFORM: [&str; 6] = ["to_world", "translate", "rotate_x", "rotate_y", "rotate_z", "scale"];
         let need = |v: Option<f32>, field: &str| -> Result<f32> {
             let v = v.ok_or_else(|| self.at(span, name, field, "missing"))?;
-            if v.is_finite() && v > 0.0 {
+            if v > 0.0 && v <= MAX_LENGTH {
                 Ok(v)
             } else {
-                Err(self.at(span, name, field, "must be a positive number"))
+                Err(self.at(span, name, field, format!("must be a positive number at most {MAX_LENGTH:e}")))
             }
         };
         let point = |v: Option<[f32; 3]>, field: &str| -> Result<Vec3A> {
             let p = vec3(v.ok_or_else(|| self.at(span, name, field, "missing"))?);
-            if p.is_finite() { Ok(p) } else { Err(self.at(span, name, field, "must be finite")) }
+            if within(p, MAX_LENGTH) { Ok(p) } else { Err(self.at(span, name, field, LENGTHS)) }
         };
         match s.kind {
             ShapeType::Rectangle => {
@@ -797,9 +828,9 @@ impl Context<'_> {
                     ));
                 }
                 let normal = point(s.normal.or(Some([0.0, 1.0, 0.0])), "normal")?;
-                let normal = normal.try_normalize().ok_or_else(|| {
-                    self.at(span, name, "normal", "must be a direction (not zero, not huge)")
-                })?;
+                let normal = normal
+                    .try_normalize()
+                    .ok_or_else(|| self.at(span, name, "normal", "must be a direction, not zero"))?;
                 Ok(vec![Shape::Disk(Disk {
                     centre: point(s.center, "center")?,
                     normal,
@@ -821,11 +852,13 @@ impl Context<'_> {
 
     fn mesh(&self, path: &Path, m: &Affine3A) -> std::result::Result<Vec<Shape>, String> {
         let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-        let bytes = tetraspec::input::read_bytes(path).map_err(|e| e.to_string())?;
+        let text = tetraspec::input::read_text(path).map_err(|e| e.to_string())?;
+        // The loader says only what kind of line failed: find the line, and why, first.
+        check_obj(&text)?;
         // Materials come from the scene, never from the OBJ's own library.
         let no_materials = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
-        let (models, _) =
-            tobj::load_obj_buf(&mut bytes.as_slice(), &opts, no_materials).map_err(|e| e.to_string())?;
+        let (models, _) = tobj::load_obj_buf(&mut text.as_bytes(), &opts, no_materials)
+            .map_err(|e| format!("not a mesh the OBJ reader accepts: {e}"))?;
         let mut out = Vec::new();
         // A mirroring transform flips the winding: undo it, so that the normal stays the
         // transformed one (as for rectangles and cubes).
@@ -847,7 +880,7 @@ impl Context<'_> {
                 let corners = if mirrored { [0, 2, 1] } else { [0, 1, 2] };
                 let p = corners.map(|k| m.transform_point3a(pos(f[k])));
                 if p.iter().any(|v| !v.is_finite()) {
-                    return Err("a vertex is not a finite point".into());
+                    return Err("a vertex is not a finite point once transformed".into());
                 }
                 let t = Triangle::new(p, corners.map(|k| uv(f[k])));
                 if t.n != Vec3A::ZERO {
@@ -863,6 +896,103 @@ impl Context<'_> {
         }
         Ok(out)
     }
+}
+
+/// Checks the lines of an OBJ file that the mesh reader uses (`v`, `vt`, `vn`, `f`,
+/// `usemtl`): the numbers of fields, finite numbers, indices of vertices that exist. The
+/// error names the 1-based line and what is wrong with it.
+fn check_obj(text: &str) -> std::result::Result<(), String> {
+    let keyword = |line: &str| line.split_whitespace().next().map(str::to_owned);
+    let count = |k: &str| text.lines().filter(|l| keyword(l).as_deref() == Some(k)).count();
+    let totals = [count("v"), count("vt"), count("vn")];
+    let mut seen = [0usize; 3];
+    for (i, line) in text.lines().enumerate() {
+        let at = |what: String| format!("line {}: {what}", i + 1);
+        let mut words = line.split_whitespace();
+        let Some(key) = words.next() else { continue };
+        let fields: Vec<&str> = words.collect();
+        let numbers = |what: &str, counts: &[usize]| -> std::result::Result<(), String> {
+            if !counts.contains(&fields.len()) {
+                let n = counts.iter().map(usize::to_string).collect::<Vec<_>>().join(" or ");
+                return Err(at(format!("`{key}` needs {n} numbers ({what}), not {}", fields.len())));
+            }
+            for f in &fields {
+                match f.parse::<f32>() {
+                    Ok(v) if v.is_finite() => {}
+                    Ok(_) => return Err(at(format!("`{key}`: {what}: `{f}` is not a finite number"))),
+                    Err(_) => return Err(at(format!("`{key}`: {what}: `{f}` is not a number"))),
+                }
+            }
+            Ok(())
+        };
+        match key {
+            "v" => {
+                numbers("a position x y z, then an optional w or r g b", &[3, 4, 6])?;
+                if fields.len() == 4 && fields[3].parse::<f32>() == Ok(0.0) {
+                    return Err(at("`v`: the weight w must not be zero".into()));
+                }
+                seen[0] += 1;
+            }
+            "vt" => {
+                numbers("texture coordinates u v and an optional w", &[2, 3])?;
+                seen[1] += 1;
+            }
+            "vn" => {
+                numbers("a normal x y z", &[3])?;
+                seen[2] += 1;
+            }
+            "f" | "l" => {
+                if key == "f" && fields.len() < 3 {
+                    return Err(at(format!("`f` needs at least 3 vertices, not {}", fields.len())));
+                }
+                for f in &fields {
+                    check_face_vertex(f, seen, totals).map_err(|e| at(format!("`{key}`: `{f}`: {e}")))?;
+                }
+            }
+            "usemtl" if fields.is_empty() => return Err(at("`usemtl` needs a material name".into())),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Checks one vertex of a face, `v`, `v/vt`, `v//vn` or `v/vt/vn`: a negative index counts
+/// back from the `seen` elements before the face, a positive one must be at most the `totals`.
+fn check_face_vertex(f: &str, seen: [usize; 3], totals: [usize; 3]) -> std::result::Result<(), String> {
+    const WHAT: [&str; 3] = ["position", "texture coordinate", "normal"];
+    let parts: Vec<&str> = f.split('/').collect();
+    if parts.len() > 3 || parts[0].is_empty() {
+        return Err("expected v, v/vt, v//vn or v/vt/vn".into());
+    }
+    for (k, part) in parts.iter().enumerate().filter(|(_, p)| !p.is_empty()) {
+        let what = WHAT[k];
+        let Ok(index) = part.parse::<i64>() else {
+            return Err(format!("the {what} index `{part}` is not a whole number"));
+        };
+        let ok = match index {
+            0 => false,
+            i if i > 0 => i as u64 <= totals[k] as u64,
+            i => i.unsigned_abs() <= seen[k] as u64,
+        };
+        if !ok {
+            let have = if index < 0 { seen[k] } else { totals[k] };
+            return Err(format!(
+                "there is no {what} {index} ({have} given{})",
+                if index < 0 { " before it" } else { "" }
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The message of a coordinate or length out of range.
+const LENGTHS: &str = "components must be finite numbers from -1e6 to 1e6";
+/// The message of an angle out of range.
+const ANGLES: &str = "must be an angle from -360 to 360 degrees";
+
+/// Whether every component of `v` is a number of magnitude at most `max` (NaN is not).
+fn within(v: Vec3A, max: f32) -> bool {
+    v.abs().cmple(Vec3A::splat(max)).all()
 }
 
 fn vec3(a: [f32; 3]) -> Vec3A {
@@ -920,5 +1050,101 @@ mod tests {
         assert!(named_reflectance("5R 4/15").is_none());
         // A strong red: long wavelengths reflect far more than short ones.
         assert!(a.value_at(650.0) > 4.0 * a.value_at(450.0));
+    }
+
+    #[test]
+    fn obj_lines_are_checked_with_their_line_number() {
+        let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+        assert_eq!(
+            check_obj(&format!("# ok\n{tri}vt 0 0\nvt 1 0 0\nvn 0 0 1\nf 1/1/1 2/2/1 -1//1\ng x\n")),
+            Ok(())
+        );
+        // A face may name a vertex written after it; a negative index counts back from the face.
+        assert_eq!(check_obj(&format!("f 1 2 3\n{tri}")), Ok(()));
+        let err = |obj: String| check_obj(&obj).unwrap_err();
+        for (obj, want) in [
+            (
+                format!("{tri}vt nan 0\n"),
+                "line 4: `vt`: texture coordinates u v and an optional w: `nan` is not a finite number",
+            ),
+            (format!("{tri}vn 0 inf 1\n"), "line 4: `vn`: a normal x y z: `inf` is not a finite number"),
+            (
+                format!("{tri}vt 0\n"),
+                "line 4: `vt` needs 2 or 3 numbers (texture coordinates u v and an optional w), not 1",
+            ),
+            (
+                "v 0 0 1e39\n".into(),
+                "line 1: `v`: a position x y z, then an optional w or r g b: `1e39` is not a finite number",
+            ),
+            (format!("{tri}f 1 2 -4\n"), "line 4: `f`: `-4`: there is no position -4 (3 given before it)"),
+            (format!("{tri}f 1 2 9\n"), "line 4: `f`: `9`: there is no position 9 (3 given)"),
+            (format!("{tri}f 1 2 3//1\n"), "line 4: `f`: `3//1`: there is no normal 1 (0 given)"),
+            (format!("{tri}f 1 2 /1\n"), "line 4: `f`: `/1`: expected v, v/vt, v//vn or v/vt/vn"),
+            (
+                format!("{tri}l 1 99999999999999999999\n"),
+                "line 4: `l`: `99999999999999999999`: the position index `99999999999999999999` is not a whole number",
+            ),
+        ] {
+            assert_eq!(err(obj), want);
+        }
+    }
+
+    /// The error of parsing `text` as a scene.
+    fn scene_error(text: &str) -> String {
+        parse(text, Path::new("s.toml")).map(|_| ()).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn huge_values_are_refused_with_their_range() {
+        let head = "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\n[[shapes]]\n";
+        let light = "emission = { rgb = [1, 1, 1] }\n";
+        for (shape, want) in [
+            (
+                "type = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1e300\n",
+                "shapes[0].radius: must be a positive number at most 1e6",
+            ),
+            (
+                "type = \"sphere\"\ncenter = [0, 0, 0]\nradius = 2e6\n",
+                "shapes[0].radius: must be a positive number at most 1e6",
+            ),
+            (
+                "type = \"disk\"\ncenter = [0, 0, 0]\nradius = 1\nnormal = [0, 1e300, 0]\n",
+                "shapes[0].normal: components must be finite numbers from -1e6 to 1e6",
+            ),
+            (
+                "type = \"rectangle\"\nrotate_y = 1e300\n",
+                "shapes[0].rotate_y: must be an angle from -360 to 360 degrees",
+            ),
+            (
+                "type = \"rectangle\"\nscale = [1, 1, 1e300]\n",
+                "shapes[0].scale: components must be finite numbers from -1e6 to 1e6",
+            ),
+            (
+                "type = \"rectangle\"\ntranslate = [1e300, 0, 0]\n",
+                "shapes[0].translate: components must be finite numbers from -1e6 to 1e6",
+            ),
+        ] {
+            let e = scene_error(&format!("{head}{shape}{light}"));
+            assert_eq!(e, format!("s.toml: line 5: {want}"));
+        }
+        let e = scene_error(&format!("{head}type = \"rectangle\"\n").replace("[0, 0, 3]", "[0, 0, 1e300]"));
+        assert_eq!(e, "s.toml: line 1: camera.position: components must be finite numbers from -1e6 to 1e6");
+        // The limits themselves are accepted.
+        let ok = format!("{head}type = \"sphere\"\ncenter = [1e6, -1e6, 0]\nradius = 1e6\n{light}");
+        assert!(parse(&ok, Path::new("s.toml")).is_ok());
+        let ok = format!(
+            "{head}type = \"rectangle\"\nrotate_x = -360\nscale = 1e6\ntranslate = [0, 0, -1e6]\n{light}"
+        );
+        assert!(parse(&ok, Path::new("s.toml")).is_ok());
+    }
+
+    #[test]
+    fn a_scene_lists_the_files_it_reads() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("m.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        let path = dir.path().join("s.toml");
+        let text = "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\n[[shapes]]\ntype = \"mesh\"\nfile = \"m.obj\"\nemission = { rgb = [1, 1, 1] }\n";
+        let scene = parse(text, &path).unwrap();
+        assert_eq!(scene.inputs(), [path.clone(), dir.path().join("m.obj")]);
     }
 }

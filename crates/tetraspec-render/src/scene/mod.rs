@@ -4,6 +4,7 @@
 pub mod file;
 
 use std::f32::consts::PI;
+use std::path::PathBuf;
 
 use glam::{Vec2, Vec3A};
 
@@ -70,6 +71,7 @@ pub struct Scene {
     settings: Settings,
     epsilon: f32,
     brute_force: bool,
+    inputs: Vec<PathBuf>,
 }
 
 /// An emitter before the BVH is built: index into the primitive list given to [`Scene::new`].
@@ -139,7 +141,20 @@ impl Scene {
             settings,
             epsilon,
             brute_force: false,
+            inputs: Vec::new(),
         }
+    }
+
+    /// The files the scene was read from: the scene file and every file it names (tables,
+    /// textures, meshes, spectra), as given or resolved against the scene's folder. Empty for
+    /// a scene built in code. An output must never be one of them.
+    pub fn inputs(&self) -> &[PathBuf] {
+        &self.inputs
+    }
+
+    /// Records the files the scene was read from (see [`Scene::inputs`]).
+    pub(crate) fn set_inputs(&mut self, inputs: Vec<PathBuf>) {
+        self.inputs = inputs;
     }
 
     /// The camera.
