@@ -1,7 +1,7 @@
 //! `tetraspec render`: spectral path tracing of a TOML scene (docs/scenes.md).
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -11,7 +11,7 @@ use tetraspec::color::{RgbSpace, srgb_encode};
 use tetraspec_render::film::{Bands, Image};
 use tetraspec_render::scene::file;
 
-use crate::output::{check_writable, outln, write_file_atomically};
+use crate::output::{WriteFailure, check_writable, outln, write_file_atomically};
 use crate::spectral_exr::{self, Layout};
 
 /// Render a scene spectrally (path tracing, four wavelengths per path).
@@ -76,12 +76,12 @@ pub fn run(args: Args) -> Result<()> {
     }
     let outputs = [&args.output, &args.exr, &args.spectral_exr];
     if outputs.iter().all(|o| o.is_none()) && !args.json {
-        bail!("nothing to write: give -o FILE.png, --exr FILE, --spectral-exr FILE or --json");
+        bail!("nothing to write: give -o FILE.png, --exr FILE.exr, --spectral-exr FILE.exr or --json");
     }
-    for o in outputs.into_iter().flatten() {
-        check_writable(o, args.force)?;
-    }
+    let outputs = check_outputs(&args)?;
+    refuse_inputs(&outputs, std::slice::from_ref(&args.scene))?;
     let mut scene = file::read(&args.scene)?;
+    refuse_inputs(&outputs, scene.inputs())?;
     let s = scene.settings_mut();
     if let Some(v) = args.spp {
         s.spp = v;
@@ -151,6 +151,84 @@ pub fn run(args: Args) -> Result<()> {
             "mean_linear_srgb": image.mean_linear_srgb(),
         });
         outln!("{json}");
+    }
+    Ok(())
+}
+
+/// An output file, checked before any work.
+struct Output<'a> {
+    /// The option that names it (`-o`, `--exr`, `--spectral-exr`).
+    option: &'static str,
+    /// The path as given.
+    path: &'a Path,
+    /// Its canonical folder joined with its file name: the same for every way of naming it.
+    canonical: PathBuf,
+}
+
+impl Output<'_> {
+    fn name(&self) -> String {
+        format!("{} {}", self.option, self.path.display())
+    }
+}
+
+/// Checks every output before the scene is read: an existing folder it can be created in, a
+/// file name no other output has, the extension of its format, and no file in its place
+/// unless `--force` (as every command checks, through [`check_writable`]).
+fn check_outputs(args: &Args) -> Result<Vec<Output<'_>>> {
+    let given = [
+        ("-o", &args.output, "png"),
+        ("--exr", &args.exr, "exr"),
+        ("--spectral-exr", &args.spectral_exr, "exr"),
+    ];
+    let mut outputs: Vec<Output<'_>> = Vec::new();
+    for (option, path, ext) in given {
+        let Some(path) = path.as_deref() else { continue };
+        let shown = || format!("{option} {}", path.display());
+        let Some(file_name) = path.file_name() else { bail!("{}: give a file name", shown()) };
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        match std::fs::metadata(dir) {
+            Ok(m) if m.is_dir() => {}
+            Ok(_) => bail!("{}: {} is not a folder", shown(), dir.display()),
+            Err(e) => bail!("{}: no folder {} to write it in ({e})", shown(), dir.display()),
+        }
+        let canonical = dir
+            .canonicalize()
+            .with_context(|| format!("{}: cannot resolve its folder {}", shown(), dir.display()))?
+            .join(file_name);
+        let output = Output { option, path, canonical };
+        if let Some(other) = outputs.iter().find(|o| o.canonical == output.canonical) {
+            bail!("{} and {}: the same file; give each output its own name", other.name(), output.name());
+        }
+        let has = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        if has.as_deref() != Some(ext) {
+            bail!("{}: the file must end in .{ext} (it is written as {})", shown(), ext.to_ascii_uppercase());
+        }
+        check_writable(path, args.force).with_context(|| option)?;
+        // A folder the file cannot be created in is found now, not after the render.
+        tempfile::Builder::new().prefix(".tetraspec-").suffix(".tmp").tempfile_in(dir).map_err(|e| {
+            WriteFailure(format!("{}: cannot create a file in its folder {}: {e}", shown(), dir.display()))
+        })?;
+        outputs.push(output);
+    }
+    Ok(outputs)
+}
+
+/// Fails when an output is one of `inputs`, even with `--force`: a render never replaces
+/// the files it is made from.
+fn refuse_inputs(outputs: &[Output<'_>], inputs: &[PathBuf]) -> Result<()> {
+    for input in inputs {
+        // An input that cannot be resolved was not read, so nothing can be written over it.
+        let Ok(input) = input.canonicalize() else { continue };
+        if let Some(o) = outputs.iter().find(|o| o.canonical == input) {
+            bail!(
+                "{}: is an input of the render ({}); outputs never replace inputs, not even with --force",
+                o.name(),
+                input.display()
+            );
+        }
     }
     Ok(())
 }

@@ -285,3 +285,186 @@ fn converted_textures_say_how_their_spectra_were_made() {
         "{method:?}"
     );
 }
+
+/// Runs `render` of a tiny Cornell box with `outputs` and requires it to refuse them naming
+/// every one of `needles`, writing nothing (the folder holds only what it held before).
+fn bad_outputs(dir: &Path, scene: &Path, outputs: &[&str], needles: &[&str]) {
+    let before: Vec<_> = fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut args = vec!["render", p(scene), "--spp", "1", "--resolution", "8x8"];
+    args.extend(outputs);
+    assert_bad_input(&args, &tetraspec(&args), needles);
+    let after: Vec<_> = fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(before, after, "render left files behind");
+}
+
+#[test]
+fn outputs_are_checked_before_the_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = cornell_with(d, "");
+    let r = d.join("r.png");
+    let x = d.join("x.exr");
+    // Two options naming one file, however it is spelt.
+    bad_outputs(d, &scene, &["-o", p(&r), "--exr", p(&r)], &["-o", "--exr", "the same file"]);
+    let dotted = format!("{}/./x.exr", p(d));
+    bad_outputs(
+        d,
+        &scene,
+        &["--exr", p(&x), "--spectral-exr", &dotted, "--force"],
+        &["--exr", "--spectral-exr", "the same file"],
+    );
+    // The extension of each format, even with --force.
+    for (option, name, ext) in [
+        ("-o", "out.exr", ".png"),
+        ("-o", "out.jpg", ".png"),
+        ("--exr", "out.png", ".exr"),
+        ("--spectral-exr", "out", ".exr"),
+    ] {
+        let out = d.join(name);
+        bad_outputs(d, &scene, &[option, p(&out), "--force"], &[option, name, ext]);
+    }
+    bad_outputs(d, &scene, &["-o", &format!("{}/R.PNG/..", p(d))], &["-o", "give a file name"]);
+    // A folder that is not there, or is a file.
+    let nowhere = d.join("nowhere").join("r.png");
+    bad_outputs(d, &scene, &["-o", p(&nowhere)], &["-o", "nowhere", "no folder"]);
+    let file = d.join("file");
+    fs::write(&file, b"").unwrap();
+    bad_outputs(d, &scene, &["--exr", &format!("{}/x.exr", p(&file))], &["--exr", "file", "is not a folder"]);
+    // An existing file, found before the render and kept.
+    fs::write(&x, b"mine").unwrap();
+    bad_outputs(d, &scene, &["-o", p(&r), "--exr", p(&x)], &["--exr", "x.exr", "exists", "--force"]);
+    assert_eq!(fs::read(&x).unwrap(), b"mine");
+    // Upper-case extensions are the same formats.
+    let upper = d.join("R.PNG");
+    let args = ["render", p(&scene), "--spp", "1", "--resolution", "8x8", "-o", p(&upper)];
+    assert_eq!(tetraspec(&args).status.code(), Some(0), "{}", describe(&args, &tetraspec(&args)));
+    assert!(upper.exists());
+}
+
+#[test]
+fn outputs_never_replace_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let tex = d.join("tex.png");
+    image::RgbImage::from_pixel(2, 2, image::Rgb([100, 150, 200])).save(&tex).unwrap();
+    fs::write(d.join("sky.csv"), "wavelength,sky\n380,1\n780,1\n").unwrap();
+    fs::write(d.join("tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let scene_text = format!(
+        "{HEAD}[materials.t]\ntype = \"diffuse\"\ntexture = \"tex.png\"\n[[shapes]]\ntype = \"mesh\"\nfile = \"tri.obj\"\nmaterial = \"t\"\n[[shapes]]\ntype = \"rectangle\"\nemission = {{ spectrum = \"sky.csv\" }}\n"
+    );
+    // The scene itself, under a name of an output format.
+    let scene = d.join("scene.png");
+    fs::write(&scene, &scene_text).unwrap();
+    let tex_before = fs::read(&tex).unwrap();
+    bad_outputs(d, &scene, &["-o", p(&scene), "--force"], &["-o", "scene.png", "input", "--force"]);
+    assert_eq!(fs::read_to_string(&scene).unwrap(), scene_text);
+    // A texture, named another way.
+    let other = format!("{}/./tex.png", p(d));
+    bad_outputs(d, &scene, &["-o", &other, "--force"], &["-o", "tex.png", "input"]);
+    assert_eq!(fs::read(&tex).unwrap(), tex_before);
+    // Meshes and spectra are inputs whatever their names; the same scene renders elsewhere.
+    let out = d.join("out.png");
+    let args = ["render", p(&scene), "--spp", "1", "--resolution", "8x8", "-o", p(&out)];
+    assert_eq!(tetraspec(&args).status.code(), Some(0), "{}", describe(&args, &tetraspec(&args)));
+}
+
+/// A scene of one mesh made of `obj`, which `render` must refuse naming every one of `needles`.
+fn bad_mesh(obj: impl AsRef<[u8]>, needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("m.obj"), obj).unwrap();
+    bad_scene_in(
+        dir.path(),
+        &format!("{HEAD}[[shapes]]\ntype = \"mesh\"\nfile = \"m.obj\"\nemission = {{ rgb = [1, 1, 1] }}\n"),
+        needles,
+    );
+}
+
+/// [`bad_scene`] in a given folder.
+fn bad_scene_in(dir: &Path, text: &str, needles: &[&str]) {
+    let scene = dir.join("s.toml");
+    fs::write(&scene, text).unwrap();
+    let png = dir.join("out.png");
+    let args = ["render", p(&scene), "-o", p(&png)];
+    assert_bad_input(&args, &tetraspec(&args), needles);
+    assert!(!png.exists(), "an output was written");
+}
+
+#[test]
+fn mesh_errors_name_the_file_the_line_and_the_reason() {
+    let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    let at = ["line 5", "shapes[0].file", "m.obj"];
+    let with = |more: &[&str]| -> Vec<String> { at.iter().chain(more).map(|s| s.to_string()).collect() };
+    for (obj, more) in [
+        (
+            format!("{tri}vt nan nan\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"),
+            vec!["line 4", "vt", "`nan` is not a finite number"],
+        ),
+        (format!("{tri}vt 0 inf\nf 1 2 3\n"), vec!["line 4", "vt", "finite"]),
+        (format!("{tri}vn 0 0 nan\nf 1//1 2//1 3//1\n"), vec!["line 4", "vn", "finite"]),
+        ("v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n".into(), vec!["line 2", "`x` is not a number"]),
+        ("v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".into(), vec!["line 1", "finite"]),
+        ("v 0 0\n".into(), vec!["line 1", "`v` needs 3 or 4 or 6 numbers"]),
+        (format!("# a triangle\n{tri}f 1 2 4\n"), vec!["line 5", "no position 4", "3 given"]),
+        (format!("{tri}f 1 2 -4\n"), vec!["line 4", "no position -4"]),
+        (format!("{tri}f 1 2 0\n"), vec!["line 4", "no position 0"]),
+        (format!("{tri}f 1 2 a\n"), vec!["line 4", "`a` is not a whole number"]),
+        (format!("{tri}f 1/1 2 3\n"), vec!["line 4", "no texture coordinate 1"]),
+        (format!("{tri}f 1 2\n"), vec!["line 4", "at least 3 vertices"]),
+        (format!("{tri}f 1/2/3/4 2 3\n"), vec!["line 4", "v/vt/vn"]),
+        (format!("{tri}usemtl\nf 1 2 3\n"), vec!["line 4", "usemtl"]),
+        (format!("{tri}v 0 0 0 0\nf 1 2 3\n"), vec!["line 4", "w must not be zero"]),
+    ] {
+        let needles = with(&more);
+        let needles: Vec<&str> = needles.iter().map(String::as_str).collect();
+        bad_mesh(&obj, &needles);
+    }
+    bad_mesh(b"v 0 0 0\nv 1 0 \xff\n", &["line 5", "shapes[0].file", "m.obj", "UTF-8", "line 2"]);
+}
+
+#[test]
+fn huge_numbers_are_refused_with_the_range() {
+    let sphere = |field: &str| {
+        format!(
+            "{HEAD}[materials.m]\ntype = \"diffuse\"\nrgb = [0.5, 0.5, 0.5]\n[[shapes]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n{field}\n"
+        )
+    };
+    bad_scene(
+        &sphere("").replace("radius = 1", "radius = 1e300"),
+        &["line 8", "shapes[0].radius", "positive number at most 1e6"],
+    );
+    bad_scene(
+        &sphere("").replace("center = [0, 0, 0]", "center = [0, 1e7, 0]"),
+        &["shapes[0].center", "-1e6 to 1e6"],
+    );
+    bad_scene(
+        &sphere("").replace("position = [0, 0, 3]", "position = [0, 0, 1e300]"),
+        &["line 1", "camera.position", "-1e6 to 1e6"],
+    );
+    let rect = |field: &str| {
+        format!("{HEAD}[[shapes]]\ntype = \"rectangle\"\n{field}\nemission = {{ rgb = [1, 1, 1] }}\n")
+    };
+    for (field, range) in [
+        ("scale = 1e300", "-1e6 to 1e6"),
+        ("scale = [1, 1e300, 1]", "-1e6 to 1e6"),
+        ("translate = [0, 1e300, 0]", "-1e6 to 1e6"),
+        ("rotate_x = 1e300", "-360 to 360 degrees"),
+        ("rotate_z = -400", "-360 to 360 degrees"),
+        ("to_world = [[1e300, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]", "-1e6 to 1e6"),
+        ("scale = 1e-5", "determinant"),
+    ] {
+        let name = field.split(' ').next().unwrap();
+        bad_scene(&rect(field), &["line 5", &format!("shapes[0].{name}"), range]);
+    }
+    bad_scene(
+        &rect("").replace("rgb = [1, 1, 1]", "rgb = [1, 1e300, 1]"),
+        &["line 5", "emission.rgb", "from 0 to 1e6"],
+    );
+    bad_scene(
+        &rect("").replace("rgb = [1, 1, 1] }", "rgb = [1, 1, 1], scale = 1e300 }"),
+        &["line 5", "emission.scale", "from 0 to 1e12"],
+    );
+    bad_scene(
+        &format!("[render]\nrr_depth = 5000\n{HEAD}"),
+        &["line 1", "render.rr_depth", "from 0 to 1000"],
+    );
+}
