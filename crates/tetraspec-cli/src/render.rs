@@ -82,6 +82,9 @@ pub fn run(args: Args) -> Result<()> {
     refuse_inputs(&outputs, std::slice::from_ref(&args.scene))?;
     let mut scene = file::read(&args.scene)?;
     refuse_inputs(&outputs, scene.inputs())?;
+    for w in scene.warnings() {
+        eprintln!("tetraspec: warning: {}: {w}", args.scene.display());
+    }
     let s = scene.settings_mut();
     if let Some(v) = args.spp {
         s.spp = v;

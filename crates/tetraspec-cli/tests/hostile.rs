@@ -271,3 +271,35 @@ fn an_illuminant_of_one_spectral_line_is_refused_for_what_it_is() {
         );
     }
 }
+
+#[test]
+fn the_renderer_warns_of_colours_no_reflectance_has_naming_the_material() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    exr_row(&d.join("hdr.exr"), &[[1e7, 1e7, 1e7], [0.4, 0.2, 0.1]]);
+    let scene =
+        fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell-box.toml"))
+            .unwrap();
+    let extra = "[materials.glowing]\ntype = \"diffuse\"\nrgb = [3.0, 0.1, 0.1]\n\n[materials.hdr]\ntype = \"diffuse\"\ntexture = \"hdr.exr\"\n\n[materials.";
+    fs::write(d.join("s.toml"), scene.replacen("[materials.", extra, 1)).unwrap();
+    let args = ["render", "s.toml", "-o", "r.png", "--resolution", "8x8", "--spp", "1"];
+    let out = run(d, &[], &args);
+    assert_eq!(out.status.code(), Some(0), "{}", describe(&args, &out));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let warnings: Vec<&str> =
+        stderr.lines().filter(|l| l.starts_with("tetraspec: warning: s.toml: ")).collect();
+    assert_eq!(warnings.len(), 2, "{stderr}");
+    assert!(warnings.iter().any(|w| w.contains("material 'materials.glowing': rgb [3.0, 0.1, 0.1]")), "{stderr}");
+    assert!(
+        warnings.iter().any(|w| w.contains("material 'materials.hdr': 1 of 2 texels of texture hdr.exr")),
+        "{stderr}"
+    );
+    // The scenes of the project ask for nothing a reflectance cannot have.
+    let cornell = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell-box.toml");
+    let out = run(
+        d,
+        &[],
+        &["render", cornell.to_str().unwrap(), "-o", "c.png", "--resolution", "8x8", "--spp", "1"],
+    );
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+}

@@ -101,6 +101,11 @@ impl Texture {
         Texture::new(w, h, texels).map_err(|_| fail("empty image".into()))
     }
 
+    /// The linear RGB texels, row by row.
+    pub fn texels(&self) -> &[[f32; 3]] {
+        &self.texels
+    }
+
     /// Width in texels.
     pub fn width(&self) -> usize {
         self.width

@@ -182,10 +182,12 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene> {
         path,
         dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
         inputs: RefCell::new(vec![path.to_path_buf()]),
+        warnings: RefCell::new(Vec::new()),
     };
     let file: SceneFile = toml::from_str(text).map_err(|e| ctx.parse_error(&e))?;
     let mut scene = ctx.build(file)?;
     scene.set_inputs(ctx.inputs.into_inner());
+    scene.set_warnings(ctx.warnings.into_inner());
     Ok(scene)
 }
 
@@ -195,6 +197,8 @@ struct Context<'a> {
     dir: PathBuf,
     /// Every file the scene names, for the command line to keep its outputs off them.
     inputs: RefCell<Vec<PathBuf>>,
+    /// What the scene asks for that is rendered otherwise (colours no reflectance has).
+    warnings: RefCell<Vec<String>>,
 }
 
 impl Context<'_> {
@@ -447,7 +451,7 @@ impl Context<'_> {
             if rgb.iter().any(|v| !(0.0..=MAX_RGB).contains(v)) {
                 return Err(self.at(span, name, "rgb", format!("components must be from 0 to {MAX_RGB:e}")));
             }
-            return Ok(Reflectance::from_rgb(rgb, table.as_ref()));
+            return Ok(self.rgb_reflectance(rgb, table.as_ref(), name, "rgb"));
         }
         if let Some(hex) = &m.hex {
             let mut rgb = hex_to_linear_srgb(hex).map_err(|e| self.at(span, name, "hex", e))?;
@@ -456,7 +460,7 @@ impl Context<'_> {
                 let c = crate::film::colorimeter();
                 rgb = c.xyz_to_rgb_color(table.space(), c.rgb_to_xyz_color(RgbSpace::Srgb, rgb));
             }
-            return Ok(Reflectance::from_rgb(rgb.map(|v| v as f32), table.as_ref()));
+            return Ok(self.rgb_reflectance(rgb.map(|v| v as f32), table.as_ref(), name, "hex"));
         }
         if let Some(v) = m.reflectance {
             if !(0.0..=1.0).contains(&v) {
@@ -491,7 +495,36 @@ impl Context<'_> {
         }
         let t = m.texture.as_deref().unwrap_or_default();
         let texture = Texture::read(&self.resolve(t)).map_err(|e| self.at(span, name, "texture", e))?;
+        let outside = texture.texels().iter().filter(|&&c| !tetraspec::tables::inside_cube(c)).count();
+        if outside > 0 {
+            self.warnings.borrow_mut().push(format!(
+                "material '{name}': {outside} of {} texels of texture {t} lie outside the unit cube of {}; \
+                 they are rendered with the nearest colours a reflectance can have",
+                texture.texels().len(),
+                table.space()
+            ));
+        }
         Ok(Reflectance::Texture { texture: Arc::new(texture), table: table.clone() })
+    }
+
+    /// The reflectance of a material's constant colour, with a warning when no reflectance
+    /// has that colour and the table brought it onto what one can have.
+    fn rgb_reflectance(
+        &self,
+        rgb: [f32; 3],
+        table: &dyn RgbToSpectrum,
+        name: &str,
+        field: &str,
+    ) -> Reflectance {
+        let mut s = [0.0; tetraspec::spectrum::SAMPLES];
+        if table.spectrum_mapped(rgb, &mut s) {
+            self.warnings.borrow_mut().push(format!(
+                "material '{name}': {field} {rgb:?} (linear {}) is a colour no reflectance has; it is rendered \
+                 with the nearest one a reflectance can have",
+                table.space()
+            ));
+        }
+        Reflectance::Spectrum(Spd::new(s))
     }
 
     fn spectrum_file(&self, f: &str, span: &std::ops::Range<usize>, name: &str, field: &str) -> Result<Spd> {

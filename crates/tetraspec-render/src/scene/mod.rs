@@ -72,6 +72,7 @@ pub struct Scene {
     epsilon: f32,
     brute_force: bool,
     inputs: Vec<PathBuf>,
+    warnings: Vec<String>,
 }
 
 /// An emitter before the BVH is built: index into the primitive list given to [`Scene::new`].
@@ -142,6 +143,7 @@ impl Scene {
             epsilon,
             brute_force: false,
             inputs: Vec::new(),
+            warnings: Vec::new(),
         }
     }
 
@@ -155,6 +157,18 @@ impl Scene {
     /// Records the files the scene was read from (see [`Scene::inputs`]).
     pub(crate) fn set_inputs(&mut self, inputs: Vec<PathBuf>) {
         self.inputs = inputs;
+    }
+
+    /// What the scene file asks for that is rendered otherwise: material colours and texels
+    /// that no reflectance has, rendered with the nearest colour one can have (clamped onto a
+    /// table's cube, or mapped onto a direct method's hull). The command line prints them as
+    /// warnings.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    pub(crate) fn set_warnings(&mut self, warnings: Vec<String>) {
+        self.warnings = warnings;
     }
 
     /// The camera.
