@@ -1,7 +1,8 @@
 //! Output files: written whole or not at all, never over a user's file unless asked.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
 
 use anyhow::{Context, Result, bail};
 
@@ -9,6 +10,57 @@ use anyhow::{Context, Result, bail};
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct WriteFailure(pub String);
+
+/// The temporary files being written, each with the output it becomes: what an interruption
+/// removes.
+static UNFINISHED: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
+
+/// The registry, usable even if a thread panicked while holding it (it is a plain list).
+fn unfinished() -> MutexGuard<'static, Vec<(PathBuf, PathBuf)>> {
+    UNFINISHED.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// A temporary file's place in the registry, left when it is dropped (written or abandoned).
+struct Registered(PathBuf);
+
+impl Registered {
+    fn new(tmp: &Path, output: &Path) -> Self {
+        unfinished().push((tmp.to_path_buf(), output.to_path_buf()));
+        Registered(tmp.to_path_buf())
+    }
+}
+
+impl Drop for Registered {
+    fn drop(&mut self) {
+        unfinished().retain(|(t, _)| t != &self.0);
+    }
+}
+
+/// On SIGINT or SIGTERM: removes every temporary file being written, says so on one line and
+/// exits with 128 plus the signal's number (130, 143). The registry stays locked until the
+/// exit, so no temporary file is moved into place after the removal.
+pub fn remove_unfinished_on_signal() -> std::io::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::Builder::new().name("signals".into()).spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            let list = unfinished();
+            for (tmp, _) in list.iter() {
+                let _ = std::fs::remove_file(tmp);
+            }
+            let outputs: Vec<String> = list.iter().map(|(_, out)| out.display().to_string()).collect();
+            let mut err = std::io::stderr().lock();
+            let _ = match outputs.is_empty() {
+                true => writeln!(err, "tetraspec: interrupted"),
+                false => {
+                    writeln!(err, "tetraspec: interrupted; removed the unfinished {}", outputs.join(", "))
+                }
+            };
+            std::process::exit(128 + signal);
+        }
+    })?;
+    Ok(())
+}
 
 /// Fails when `path` exists and `force` is not set.
 pub fn check_writable(path: &Path, force: bool) -> Result<()> {
@@ -49,13 +101,19 @@ pub fn write_file_atomically(
     #[cfg(unix)]
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
     let mut tmp = builder.tempfile_in(dir).map_err(|e| fail("cannot create a file in its folder", &e))?;
+    let registered = Registered::new(tmp.path(), path);
     {
         let mut out = std::io::BufWriter::new(tmp.as_file_mut());
         fill(&mut out)?;
         out.flush().map_err(|e| fail("write failed", &e))?;
     }
     tmp.as_file().sync_all().map_err(|e| fail("write failed", &e))?;
+    // Under the registry's lock: an interruption either removes the file before or finds the
+    // output complete.
+    let mut list = unfinished();
     let result = if force { tmp.persist(path).map(|_| ()) } else { tmp.persist_noclobber(path).map(|_| ()) };
+    list.retain(|(t, _)| t != &registered.0);
+    drop(list);
     result
         .map_err(|e| fail("cannot move the finished file into place", &e.error))
         .context("output not written")?;

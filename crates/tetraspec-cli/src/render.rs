@@ -40,9 +40,6 @@ pub struct Args {
     /// Longest path in segments: 1 sees emitters, 2 adds direct light (default: the scene's).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub max_depth: Option<u32>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
-    pub threads: Option<u32>,
     /// Seed of the random numbers (default: the scene's).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -112,7 +109,7 @@ pub fn run(args: Args) -> Result<()> {
     }
 
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0) as usize)
+        .num_threads(rayon::current_num_threads())
         .build()
         .context("cannot start the worker threads")?;
     let bar = if std::io::stderr().is_terminal() {
