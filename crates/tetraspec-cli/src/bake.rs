@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long, default_value = "srgb", value_name = "SPACE")]
     space: String,
     /// Nodes per axis [default: 16 for a grid, 64 for sigmoid].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::common::count_in(2..=SigmoidTable::MAX_RESOLUTION as u64))]
     resolution: Option<usize>,
     /// What the table holds: a grid of a direct method's constructions (maxent or tetra; grid
     /// is a grid of the default one), or the Jakob-Hanika 2019 sigmoid table (sigmoid).

@@ -24,7 +24,7 @@ enum What {
     /// one thread, plus bake times and sizes.
     Lookup {
         /// Number of random colours.
-        #[arg(long, default_value_t = 200_000)]
+        #[arg(long, default_value_t = 200_000, value_parser = crate::common::count_in(1000..=10_000_000))]
         queries: usize,
         /// Print JSON.
         #[arg(long)]
@@ -49,7 +49,7 @@ enum What {
     /// maximum-entropy blend; on colours inside the measured hull and across the sRGB cube.
     Construct {
         /// Number of random in-hull colours (the criterion bench's 4096 by default).
-        #[arg(long, default_value_t = 4096)]
+        #[arg(long, default_value_t = 4096, value_parser = crate::common::count_in(100..=10_000_000))]
         queries: usize,
         /// Print JSON.
         #[arg(long)]
@@ -61,8 +61,8 @@ enum What {
 
 pub fn run(args: Args) -> Result<()> {
     match args.what {
-        What::Construct { queries, json, maxent } => construct(queries.max(100), json, maxent.options()?),
-        What::Lookup { queries, json } => lookup(queries.max(1000), json),
+        What::Construct { queries, json, maxent } => construct(queries, json, maxent.options()?),
+        What::Lookup { queries, json } => lookup(queries, json),
         What::Render { spp, scene, json } => render(&scene, spp, json),
     }
 }

@@ -7,6 +7,7 @@ use clap::Args;
 use tetraspec::base::{BaseSet, Bouguer, BouguerMode, SurfaceSpectra};
 use tetraspec::cie::{Colorimeter, Illuminant, Observer};
 use tetraspec::construct::{ConstructionSpace, Options, Upsampler};
+use tetraspec::input::abbreviate;
 use tetraspec::spectrum::read_spectra_csv;
 
 /// Viewing conditions.
@@ -66,7 +67,7 @@ pub struct BaseArgs {
     #[arg(long, value_name = "SPACE")]
     pub construction_space: Option<String>,
     /// Number of synthetic surface spectra (0: none) [default: 2000].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = count_in(0..=100_000))]
     pub surface_spectra: Option<usize>,
     /// Steepness of the synthetic surface spectra [default: 80].
     #[arg(long, value_name = "K")]
@@ -198,6 +199,14 @@ impl BaseArgs {
     }
 }
 
+/// The parser of a whole-number option within `range` (clap's error then names the range).
+pub fn count_in(range: std::ops::RangeInclusive<u64>) -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::new().range(range)
+}
+
+/// Longest echo of a user's value in an error.
+pub const MAX_ECHO: usize = 80;
+
 /// Comma-separated finite numbers.
 pub fn parse_list(s: &str) -> Result<Vec<f64>> {
     s.split(',')
@@ -205,7 +214,7 @@ pub fn parse_list(s: &str) -> Result<Vec<f64>> {
             let p = p.trim();
             match p.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
-                _ => bail!("'{p}' is not a finite number"),
+                _ => bail!("'{}' is not a finite number", abbreviate(p, MAX_ECHO)),
             }
         })
         .collect()
@@ -213,9 +222,10 @@ pub fn parse_list(s: &str) -> Result<Vec<f64>> {
 
 /// Three comma-separated finite numbers.
 pub fn parse_triplet(s: &str, what: &str) -> Result<[f64; 3]> {
-    let v = parse_list(s).with_context(|| format!("{what} '{s}'"))?;
+    let shown = abbreviate(s, MAX_ECHO);
+    let v = parse_list(s).with_context(|| format!("{what} '{shown}'"))?;
     match v.as_slice() {
         &[a, b, c] => Ok([a, b, c]),
-        _ => bail!("{what} '{s}': expected 3 comma-separated numbers, got {}", v.len()),
+        _ => bail!("{what} '{shown}': expected 3 comma-separated numbers, got {}", v.len()),
     }
 }

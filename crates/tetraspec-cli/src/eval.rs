@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     reference: Vec<PathBuf>,
     /// Number of cross-validation folds.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = crate::common::count_in(2..=100_000))]
     folds: usize,
     /// Seed of the fold assignment.
     #[arg(long, default_value_t = 1)]
@@ -41,10 +41,10 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Segments of the smoothness ramps (0: no smoothness figures).
-    #[arg(long, value_name = "N", default_value_t = 50)]
+    #[arg(long, value_name = "N", default_value_t = 50, value_parser = crate::common::count_in(0..=10_000))]
     ramps: usize,
     /// Equal steps per ramp segment.
-    #[arg(long, value_name = "N", default_value_t = 400)]
+    #[arg(long, value_name = "N", default_value_t = 400, value_parser = crate::common::count_in(1..=100_000))]
     ramp_steps: usize,
     /// Seed of the ramps' ends.
     #[arg(long, value_name = "SEED", default_value_t = 1)]

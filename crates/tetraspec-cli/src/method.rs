@@ -34,14 +34,14 @@ pub struct MethodArgs {
     #[arg(long, visible_alias = "grid", value_name = "FILE")]
     pub table: Option<PathBuf>,
     /// Nodes per axis of a grid baked in memory.
-    #[arg(long, value_name = "N", default_value_t = tables::grid::DEFAULT_RESOLUTION)]
+    #[arg(long, value_name = "N", default_value_t = tables::grid::DEFAULT_RESOLUTION, value_parser = crate::common::count_in(2..=tables::grid::MAX_RESOLUTION as u64))]
     pub grid_resolution: usize,
     /// The direct method whose constructions a grid baked in memory holds [default: the
     /// default direct method].
     #[arg(long, value_parser = method_parser(), value_name = "METHOD")]
     pub grid_construction: Option<MethodKind>,
     /// Nodes per axis of a sigmoid table baked in memory.
-    #[arg(long, value_name = "N", default_value_t = SigmoidTable::DEFAULT_RESOLUTION)]
+    #[arg(long, value_name = "N", default_value_t = SigmoidTable::DEFAULT_RESOLUTION, value_parser = crate::common::count_in(2..=SigmoidTable::MAX_RESOLUTION as u64))]
     pub sigmoid_resolution: usize,
     #[command(flatten)]
     pub maxent: MaxentArgs,
@@ -97,7 +97,7 @@ pub struct MaxentArgs {
     #[arg(long, value_name = "SPACE")]
     pub maxent_space: Option<String>,
     /// maxent: the neighbour count k that sets the radius.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", value_parser = crate::common::count_in(1..=1024))]
     pub neighbours: Option<usize>,
     /// maxent: the radius factor c (radius = c times the scale).
     #[arg(long, value_name = "C")]
@@ -113,13 +113,13 @@ pub struct MaxentArgs {
     #[arg(long, value_name = "T")]
     pub surface_weight: Option<f64>,
     /// maxent: the neighbour count of the surface spectra's radius.
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", value_parser = crate::common::count_in(1..=1024))]
     pub surface_neighbours: Option<usize>,
     /// maxent: the radius factor of the surface spectra.
     #[arg(long, value_name = "C")]
     pub surface_radius: Option<f64>,
     /// maxent: blend every N-th of the synthetic surface spectra (1: all).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::common::count_in(1..=1000))]
     pub surface_stride: Option<usize>,
     /// maxent: whether the Bouguer spectra are blended (true or false).
     #[arg(long, value_name = "BOOL")]

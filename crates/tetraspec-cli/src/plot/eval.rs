@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long, default_value = "srgb", value_name = "SPACE")]
     space: String,
     /// Segments of the smoothness ramps, shown in a fourth panel (0: none).
-    #[arg(long, value_name = "N", default_value_t = 50)]
+    #[arg(long, value_name = "N", default_value_t = 50, value_parser = crate::common::count_in(0..=10_000))]
     ramps: usize,
     #[command(flatten)]
     out: OutputArgs,

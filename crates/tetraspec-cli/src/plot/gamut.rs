@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long)]
     uv: bool,
     /// Most points drawn per kind of base colour (evenly thinned beyond it; 0: all).
-    #[arg(long, value_name = "N", default_value_t = 3000)]
+    #[arg(long, value_name = "N", default_value_t = 3000, value_parser = crate::common::count_in(1..=1_000_000))]
     max_points: usize,
     #[command(flatten)]
     out: OutputArgs,

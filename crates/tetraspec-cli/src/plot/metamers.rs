@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE", conflicts_with_all = ["hex", "rgb", "xyz", "input"])]
     reference: Option<PathBuf>,
     /// With --reference: how many of its spectra, from the first (default 12).
-    #[arg(long, value_name = "N", requires = "reference")]
+    #[arg(long, value_name = "N", requires = "reference", value_parser = crate::common::count_in(1..=10_000))]
     limit: Option<usize>,
     #[command(flatten)]
     colours: ColourArgs,
@@ -72,7 +72,11 @@ pub fn run(args: Args) -> Result<()> {
             }
             let n = table.len().min(limit);
             let queries = (0..n)
-                .map(|i| Query { label: table.names[i].clone(), xyz: colorimeter.xyz(&table.spectra[i]) })
+                .map(|i| Query {
+                    label: table.names[i].clone(),
+                    xyz: colorimeter.xyz(&table.spectra[i]),
+                    line: None,
+                })
                 .collect();
             (queries, table.spectra.into_iter().take(n).map(Some).collect())
         }

@@ -80,10 +80,10 @@ pub struct CompareArgs {
     #[arg(long = "method", value_parser = method_parser(), value_delimiter = ',', value_name = "METHOD,...")]
     pub methods: Vec<MethodKind>,
     /// Nodes per axis of the grid baked for the grid method.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_RESOLUTION)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_RESOLUTION, value_parser = crate::common::count_in(2..=tetraspec::tables::grid::MAX_RESOLUTION as u64))]
     pub grid_resolution: usize,
     /// Nodes per axis of the sigmoid table baked for the sigmoid method.
-    #[arg(long, value_name = "N", default_value_t = SigmoidTable::DEFAULT_RESOLUTION)]
+    #[arg(long, value_name = "N", default_value_t = SigmoidTable::DEFAULT_RESOLUTION, value_parser = crate::common::count_in(2..=SigmoidTable::MAX_RESOLUTION as u64))]
     pub sigmoid_resolution: usize,
     #[command(flatten)]
     pub maxent: MaxentArgs,

@@ -28,7 +28,7 @@ pub struct Args {
     #[arg(long, value_name = "COLOUR", allow_hyphen_values = true)]
     to: String,
     /// Equal steps from the first colour to the last.
-    #[arg(long, value_name = "N", default_value_t = 400)]
+    #[arg(long, value_name = "N", default_value_t = 400, value_parser = crate::common::count_in(1..=MAX_STEPS as u64))]
     steps: usize,
     /// The working space of R,G,B colours and of the steps.
     #[arg(long, default_value = "srgb", value_name = "SPACE")]
