@@ -15,7 +15,6 @@ use tetraspec::methods::{Answer, Contribution, Method, emission};
 use tetraspec::spectrum::{SAMPLES, Spectrum, wavelength, wavelengths};
 
 use crate::common::{BaseArgs, ViewingArgs};
-use crate::output::write_atomically;
 
 #[derive(ClapArgs)]
 pub struct Args {
@@ -68,6 +67,11 @@ impl Row {
     }
 }
 
+/// Colours answered at once: the bound on what the output holds in memory.
+const BLOCK: usize = 4096;
+/// Colours one worker answers and formats in a go.
+const CHUNK: usize = 128;
+
 pub fn run(args: Args) -> Result<()> {
     let space = args.colours.space()?;
     if args.colours.is_empty() {
@@ -80,71 +84,166 @@ pub fn run(args: Args) -> Result<()> {
     let colorimeter = args.viewing.colorimeter()?;
     let queries = args.colours.queries(&colorimeter)?;
     let method = args.method.build(&colorimeter, &args.base, space)?;
-    let rows = construct_all(method.as_ref(), &queries, args.emission.then_some(space))?;
     let format =
         args.format.unwrap_or(if args.colours.input.is_some() { Format::Csv } else { Format::Table });
-    let render = |w: &mut dyn Write| match format {
-        Format::Table => write_table(w, method.as_ref(), &queries, &rows),
-        Format::Csv => write_csv(w, &rows),
-        Format::Json => write_json(w, method.as_ref(), &queries, &rows),
+    let batch = Batch {
+        method: method.as_ref(),
+        queries: &queries,
+        emission_space: args.emission.then_some(space),
+        format,
+        file: args.colours.input.as_deref(),
     };
     match &args.output {
-        Some(path) => write_atomically(path, args.force, render),
+        Some(path) => crate::output::write_file_atomically(path, args.force, |w| {
+            batch.write(w, &|e| crate::output::WriteFailure(format!("{}: write failed: {e}", path.display())))
+        }),
         None => {
             let stdout = std::io::stdout();
             let mut lock = stdout.lock();
-            render(&mut lock)
-                .inspect_err(crate::output::quit_on_broken_pipe)
-                .map_err(|e| crate::output::WriteFailure(format!("writing to stdout: {e}")).into())
+            batch.write(&mut lock, &|e| {
+                crate::output::quit_on_broken_pipe(&e);
+                crate::output::WriteFailure(format!("writing to stdout: {e}"))
+            })
         }
     }
 }
 
-/// Answers every query, in parallel; as emissions of linear RGB of the space, if one is given.
-fn construct_all(
-    method: &dyn Method,
-    queries: &[Query],
+/// The colours to answer and how the answers are written.
+struct Batch<'a> {
+    method: &'a dyn Method,
+    queries: &'a [Query],
+    /// Answer emissions of linear RGB of this space, if given.
     emission_space: Option<RgbSpace>,
-) -> Result<Vec<Row>> {
-    let bar =
-        if queries.len() >= 2000 { ProgressBar::new(queries.len() as u64) } else { ProgressBar::hidden() };
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} constructing {pos}/{len} colours [{bar:40}] {eta}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    method.prepare(queries.len());
-    let results = queries
-        .par_iter()
-        .map(|q| {
-            let row = match emission_space {
-                Some(space) => emission(method, space, q.xyz).map(|(answer, radiance)| {
-                    let scale = tetraspec::methods::emission_scale(
-                        method.colorimeter().xyz_to_rgb_color(space, q.xyz),
-                    );
-                    Row { answer, emission: Some((scale, radiance)) }
-                }),
-                None => method.answer_xyz(q.xyz).map(|answer| Row { answer, emission: None }),
-            };
-            bar.inc(1);
-            row.with_context(|| q.label.clone())
-        })
-        .collect::<Result<Vec<_>>>();
-    bar.finish_and_clear();
-    results
+    format: Format,
+    /// The CSV file the colours come from, named in errors.
+    file: Option<&'a std::path::Path>,
 }
 
-fn write_csv(w: &mut dyn Write, rows: &[Row]) -> std::io::Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    let mut header = vec!["status".to_string(), "delta_e2000".to_string()];
-    header.extend((0..SAMPLES).map(|i| format!("{}", wavelength(i))));
-    out.write_record(&header)?;
-    for r in rows {
-        let mut rec = vec![r.answer.status().name().to_string(), format!("{}", r.answer.delta_e2000())];
-        rec.extend(r.values().values().iter().map(|v| format!("{v}")));
-        out.write_record(&rec)?;
+impl Batch<'_> {
+    /// Answers the colours in blocks, each in parallel, and writes each block's text in order
+    /// as soon as it is done: memory holds one block, whatever the number of colours. An error
+    /// of `w` becomes `write_error`; a colour that cannot be answered stops the output there.
+    fn write(
+        &self,
+        w: &mut dyn Write,
+        write_error: &dyn Fn(std::io::Error) -> crate::output::WriteFailure,
+    ) -> Result<()> {
+        let n = self.queries.len();
+        let bar = if n >= 2000 { ProgressBar::new(n as u64) } else { ProgressBar::hidden() };
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} constructing {pos}/{len} colours [{bar:40}] {eta}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        self.method.prepare(n);
+        let io = |r: std::io::Result<()>| r.map_err(|e| anyhow::Error::new(write_error(e)));
+        io(self.head(w))?;
+        for (b, block) in self.queries.chunks(BLOCK).enumerate() {
+            let texts = block
+                .par_chunks(CHUNK)
+                .enumerate()
+                .map(|(c, chunk)| {
+                    let mut text = Vec::new();
+                    for (k, q) in chunk.iter().enumerate() {
+                        let row = self.answer(q).with_context(|| q.place(self.file))?;
+                        self.format_row(&mut text, b * BLOCK + c * CHUNK + k, q, &row)?;
+                    }
+                    bar.inc(chunk.len() as u64);
+                    Ok(text)
+                })
+                .collect::<Result<Vec<_>>>();
+            let texts = match texts {
+                Ok(t) => t,
+                Err(e) => {
+                    bar.finish_and_clear();
+                    return Err(e);
+                }
+            };
+            for text in texts {
+                io(w.write_all(&text))?;
+            }
+        }
+        bar.finish_and_clear();
+        io(self.tail(w).and_then(|()| w.flush()))
     }
-    out.flush()
+
+    /// Answers one colour: as an emission if asked.
+    fn answer(&self, q: &Query) -> tetraspec::Result<Row> {
+        match self.emission_space {
+            Some(space) => emission(self.method, space, q.xyz).map(|(answer, radiance)| {
+                let scale = tetraspec::methods::emission_scale(
+                    self.method.colorimeter().xyz_to_rgb_color(space, q.xyz),
+                );
+                Row { answer, emission: Some((scale, radiance)) }
+            }),
+            None => self.method.answer_xyz(q.xyz).map(|answer| Row { answer, emission: None }),
+        }
+    }
+
+    /// What comes before the first row.
+    fn head(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        match self.format {
+            Format::Csv => {
+                let mut out = csv::Writer::from_writer(w);
+                let mut header = vec!["status".to_string(), "delta_e2000".to_string()];
+                header.extend((0..SAMPLES).map(|i| format!("{}", wavelength(i))));
+                out.write_record(&header)?;
+                out.flush()
+            }
+            Format::Json if self.queries.len() > 1 => w.write_all(b"[\n"),
+            Format::Json | Format::Table => Ok(()),
+        }
+    }
+
+    /// What comes after the last row.
+    fn tail(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        match self.format {
+            Format::Json if self.queries.len() > 1 => w.write_all(b"\n]\n"),
+            Format::Json => w.write_all(b"\n"),
+            Format::Csv | Format::Table => Ok(()),
+        }
+    }
+
+    /// Appends the text of row `index` to `out`.
+    fn format_row(&self, out: &mut Vec<u8>, index: usize, q: &Query, r: &Row) -> std::io::Result<()> {
+        match self.format {
+            Format::Csv => write_csv_row(out, r),
+            Format::Table => {
+                if index > 0 {
+                    writeln!(out)?;
+                }
+                write_table_row(out, self.method, q, r)
+            }
+            // The layout of `serde_json::to_writer_pretty` of the array: elements indented by
+            // two spaces, separated by ",\n" (JSON strings hold no raw line breaks).
+            Format::Json if self.queries.len() > 1 => {
+                if index > 0 {
+                    out.extend_from_slice(b",\n");
+                }
+                let text = serde_json::to_string_pretty(&json_of(self.method, q, r))?;
+                for (i, line) in text.split('\n').enumerate() {
+                    if i > 0 {
+                        out.push(b'\n');
+                    }
+                    out.extend_from_slice(b"  ");
+                    out.extend_from_slice(line.as_bytes());
+                }
+                Ok(())
+            }
+            Format::Json => Ok(serde_json::to_writer_pretty(out, &json_of(self.method, q, r))?),
+        }
+    }
+}
+
+/// One CSV row, written directly: its fields (a status name and numbers) never need quoting,
+/// so this is what the csv crate writes, without its allocations per field.
+fn write_csv_row(w: &mut Vec<u8>, r: &Row) -> std::io::Result<()> {
+    write!(w, "{},{}", r.answer.status().name(), r.answer.delta_e2000())?;
+    for v in r.values().values() {
+        write!(w, ",{v}")?;
+    }
+    w.push(b'\n');
+    Ok(())
 }
 
 /// A contribution's name and source set in the method's base set.
@@ -196,72 +295,47 @@ fn json_of(method: &dyn Method, q: &Query, r: &Row) -> serde_json::Value {
     v
 }
 
-fn write_json(
-    w: &mut dyn Write,
-    method: &dyn Method,
-    queries: &[Query],
-    rows: &[Row],
-) -> std::io::Result<()> {
-    let value = if rows.len() == 1 {
-        json_of(method, &queries[0], &rows[0])
-    } else {
-        serde_json::Value::Array(queries.iter().zip(rows).map(|(q, r)| json_of(method, q, r)).collect())
-    };
-    serde_json::to_writer_pretty(&mut *w, &value)?;
-    writeln!(w)
-}
-
-fn write_table(
-    w: &mut dyn Write,
-    method: &dyn Method,
-    queries: &[Query],
-    rows: &[Row],
-) -> std::io::Result<()> {
+fn write_table_row(w: &mut dyn Write, method: &dyn Method, q: &Query, r: &Row) -> std::io::Result<()> {
     let colorimeter = method.colorimeter();
-    for (n, (q, r)) in queries.iter().zip(rows).enumerate() {
-        if n > 0 {
-            writeln!(w)?;
-        }
-        let a = &r.answer;
-        let [x, y, z] = a.input_xyz.to_array();
-        let [ox, oy, oz] = a.output_xyz.to_array();
-        writeln!(w, "colour      {}", q.label)?;
-        writeln!(
-            w,
-            "input XYZ   {x:.6} {y:.6} {z:.6}  ({} / {})",
-            colorimeter.illuminant().name(),
-            colorimeter.observer()
-        )?;
-        if let Some((scale, _)) = &r.emission {
-            writeln!(w, "emission    radiance = {scale:.6} x reflectance of XYZ / {scale:.6} x illuminant")?;
-        }
-        writeln!(w, "output XYZ  {ox:.6} {oy:.6} {oz:.6}")?;
-        writeln!(
-            w,
-            "status      {} ({} {}), round-trip dE2000 {:.2e}",
-            a.status().name(),
-            method.kind(),
-            a.provenance.step_name(),
-            a.delta_e2000()
-        )?;
-        if !a.blend.is_empty() {
-            writeln!(w, "blend of    {} base spectra:", a.blend.len())?;
-        }
-        let blend = by_weight(a);
-        for c in blend.iter().take(TABLE_CONTRIBUTIONS) {
-            let corner = c.corner.map_or(String::new(), |k| format!("{k:?} "));
-            let (name, source) = contribution_names(method, c);
-            writeln!(w, "  {corner}{:>6.4}  #{:<6} {:<14} {source}", c.weight, c.index, name)?;
-        }
-        if blend.len() > TABLE_CONTRIBUTIONS {
-            let rest: f64 = blend[TABLE_CONTRIBUTIONS..].iter().map(|c| c.weight).sum();
-            writeln!(w, "  ... {} more with weight {rest:.4} in all", blend.len() - TABLE_CONTRIBUTIONS)?;
-        }
-        let what = if r.emission.is_some() { "radiance" } else { "reflectance" };
-        writeln!(w, "wavelength_nm {what}")?;
-        for (l, v) in wavelengths().iter().zip(r.values().values()) {
-            writeln!(w, "{l:>13} {v:.6}")?;
-        }
+    let a = &r.answer;
+    let [x, y, z] = a.input_xyz.to_array();
+    let [ox, oy, oz] = a.output_xyz.to_array();
+    writeln!(w, "colour      {}", q.label)?;
+    writeln!(
+        w,
+        "input XYZ   {x:.6} {y:.6} {z:.6}  ({} / {})",
+        colorimeter.illuminant().name(),
+        colorimeter.observer()
+    )?;
+    if let Some((scale, _)) = &r.emission {
+        writeln!(w, "emission    radiance = {scale:.6} x reflectance of XYZ / {scale:.6} x illuminant")?;
+    }
+    writeln!(w, "output XYZ  {ox:.6} {oy:.6} {oz:.6}")?;
+    writeln!(
+        w,
+        "status      {} ({} {}), round-trip dE2000 {:.2e}",
+        a.status().name(),
+        method.kind(),
+        a.provenance.step_name(),
+        a.delta_e2000()
+    )?;
+    if !a.blend.is_empty() {
+        writeln!(w, "blend of    {} base spectra:", a.blend.len())?;
+    }
+    let blend = by_weight(a);
+    for c in blend.iter().take(TABLE_CONTRIBUTIONS) {
+        let corner = c.corner.map_or(String::new(), |k| format!("{k:?} "));
+        let (name, source) = contribution_names(method, c);
+        writeln!(w, "  {corner}{:>6.4}  #{:<6} {:<14} {source}", c.weight, c.index, name)?;
+    }
+    if blend.len() > TABLE_CONTRIBUTIONS {
+        let rest: f64 = blend[TABLE_CONTRIBUTIONS..].iter().map(|c| c.weight).sum();
+        writeln!(w, "  ... {} more with weight {rest:.4} in all", blend.len() - TABLE_CONTRIBUTIONS)?;
+    }
+    let what = if r.emission.is_some() { "radiance" } else { "reflectance" };
+    writeln!(w, "wavelength_nm {what}")?;
+    for (l, v) in wavelengths().iter().zip(r.values().values()) {
+        writeln!(w, "{l:>13} {v:.6}")?;
     }
     Ok(())
 }
