@@ -1009,3 +1009,172 @@ fn eval_reports_each_methods_smoothness_along_seeded_ramps() {
     let none = json(&["eval", "--reference", "tests/fixtures/colorchecker_5.csv", "--ramps", "0", "--json"]);
     assert!(none["smoothness"].is_null());
 }
+
+// ---------------------------------------------------------------------------------------------
+// Hardening: interruptions, duplicate columns, long echoes, ranges, usage errors, threads
+// ---------------------------------------------------------------------------------------------
+
+/// The entries of `dir` that are temporary outputs.
+fn temporaries(dir: &Path) -> Vec<String> {
+    listing(dir).into_iter().filter(|n| n.starts_with(".tetraspec-")).collect()
+}
+
+/// Starts a long batch in `dir`, sends `signal` once its temporary output exists, and returns
+/// the exit code and stderr.
+fn interrupted_batch(dir: &Path, signal: &str) -> (Option<i32>, String) {
+    let mut text = String::from("R,G,B\n");
+    for i in 0..300_000 {
+        text +=
+            &format!("{},{},{}\n", (i % 97) as f64 / 97.0, (i % 89) as f64 / 89.0, (i % 83) as f64 / 83.0);
+    }
+    fs::write(dir.join("big.csv"), text).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tetraspec"))
+        .args(["upsample", "--input", "big.csv", "-o", "out.csv"])
+        .current_dir(dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while temporaries(dir).is_empty() {
+        assert!(start.elapsed().as_secs() < 120, "no temporary output appeared");
+        assert!(child.try_wait().unwrap().is_none(), "the batch ended before it was interrupted");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let status = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn sigint_and_sigterm_remove_the_unfinished_output() {
+    for (signal, code) in [("-INT", 130), ("-TERM", 143)] {
+        let dir = tempfile::tempdir().unwrap();
+        let (exit, stderr) = interrupted_batch(dir.path(), signal);
+        assert_eq!(exit, Some(code), "{signal}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{signal}: {stderr}");
+        assert!(stderr.starts_with("tetraspec: interrupted; removed the unfinished out.csv"), "{stderr}");
+        assert!(temporaries(dir.path()).is_empty(), "{signal}: {:?}", listing(dir.path()));
+        assert!(!dir.path().join("out.csv").exists());
+    }
+}
+
+#[test]
+fn csv_with_duplicate_colour_columns() {
+    bad_csv("c.csv", "R,G,B,R\n0.1,0.2,0.3,0.4\n", &["c.csv:1", "column R appears 2 times", "1 'R', 4 'R'"]);
+    bad_csv("c.csv", "R,G,B,r,g,b\n0.1,0.2,0.3,0.4,0.5,0.6\n", &["c.csv:1", "column R", "4 'r'"]);
+    bad_csv("c.csv", "x,X,Y,Z\n0.1,0.2,0.3,0.4\n", &["c.csv:1", "column X appears 2 times"]);
+}
+
+#[test]
+fn too_large_xyz_in_a_batch_names_file_and_line_after_many_rows() {
+    // Past the first block of rows: the output streamed so far is removed.
+    let mut text = String::from("X,Y,Z\n");
+    for _ in 0..5000 {
+        text += "0.2,0.3,0.4\n";
+    }
+    text += "1e7,1,1\n";
+    bad_csv("c.csv", &text, &["c.csv:5002", "too large"]);
+}
+
+#[test]
+fn long_headers_and_cells_are_abbreviated_in_errors() {
+    let header = vec!["col"; 300_000].join(",");
+    let r = bad_csv("c.csv", &format!("{header}\n1\n"), &["c.csv:1", "X,Y,Z or R,G,B"]);
+    assert!(r.stderr.len() < 1000, "{}", r.stderr.len());
+    let r = bad_csv(
+        "c.csv",
+        &format!("R,G,B\n0.1,{},0.3\n", "9x".repeat(2_500_000)),
+        &["c.csv:2", "not a number"],
+    );
+    assert!(r.stderr.len() < 1000, "{}", r.stderr.len());
+    let long = format!("0.1,0.2,{}", "7".repeat(100_000));
+    let r = bad_upsample(&["--rgb", &long], &["--rgb"]);
+    assert!(r.stderr.len() < 1000, "{}", r.stderr.len());
+    let r = bad_upsample(&["--hex", &"a".repeat(100_000)], &["--hex"]);
+    assert!(r.stderr.len() < 2100, "{}", r.stderr.len());
+}
+
+#[test]
+fn streamed_json_batch_is_the_pretty_array_of_the_single_answers() {
+    let colours = ["0.1,0.2,0.3", "0.5,0.5,0.5", "0.9,0.1,0.1"];
+    let mut args = vec!["upsample", "--format", "json"];
+    for c in &colours {
+        args.extend(["--rgb", c]);
+    }
+    let batch = ok(&args).stdout;
+    let singles: Vec<String> = colours
+        .iter()
+        .map(|c| {
+            let one = ok(&["upsample", "--format", "json", "--rgb", c]).stdout;
+            one.trim_end().lines().map(|l| format!("  {l}")).collect::<Vec<_>>().join("\n")
+        })
+        .collect();
+    assert_eq!(batch, format!("[\n{}\n]\n", singles.join(",\n")));
+    let v: Value = serde_json::from_str(&batch).unwrap();
+    assert_eq!(v.as_array().map(Vec::len), Some(3));
+}
+
+#[test]
+fn numeric_arguments_are_range_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    bad_input_in(
+        d,
+        &["bench", "lookup", "--queries", "18446744073709551615"],
+        &["--queries", "1000..=10000000"],
+    );
+    bad_input_in(d, &["bench", "construct", "--queries", "1000000000000"], &["--queries", "100..=10000000"]);
+    bad_input_in(d, &["bench", "construct", "--queries", "0"], &["--queries", "100..=10000000"]);
+    bad_input_in(d, &["bench", "lookup", "--queries", "0"], &["--queries", "1000..=10000000"]);
+    bad_input_in(
+        d,
+        &["upsample", "--hex", "#fff", "--grid-resolution", "1000"],
+        &["--grid-resolution", "2..=128"],
+    );
+    bad_input_in(d, &["upsample", "--hex", "#fff", "--sigmoid-resolution", "1"], &["2..=256"]);
+    bad_input_in(d, &["upsample", "--hex", "#fff", "--neighbours", "0"], &["--neighbours", "1..=1024"]);
+    bad_input_in(d, &["upsample", "--hex", "#fff", "--surface-spectra", "1000000"], &["0..=100000"]);
+    bad_input_in(d, &["eval", "--folds", "1"], &["--folds", "2..=100000"]);
+    bad_input_in(d, &["eval", "--ramp-steps", "0"], &["--ramp-steps", "1..=100000"]);
+    bad_input_in(d, &["bake", "-o", "t.bin", "--resolution", "100000"], &["--resolution", "2..=256"]);
+    bad_input_in(
+        d,
+        &["plot", "ramp", "--from", "#000", "--to", "#fff", "-o", "r.svg", "--steps", "0"],
+        &["--steps"],
+    );
+    bad_input_in(d, &["upsample", "--hex", "#fff", "--threads", "5000"], &["--threads", "0..=1024"]);
+    bad_input_in(d, &["render", "x.toml", "--spp", "0"], &["--spp", "1..=1000000"]);
+    bad_input_in(d, &["render", "x.toml", "--max-depth", "0"], &["--max-depth"]);
+}
+
+#[test]
+fn usage_errors_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let r = bad_input_in(d, &["upsample", "--hex", "#fff", "--format", "xml"], &["'xml'", "--format"]);
+    assert!(!r.stderr.contains("error: error") && !r.stderr.contains("Usage"), "{}", r.stderr);
+    bad_input_in(d, &["upsample", "--hex", "#fff", "--grid-resolution", "-1"], &["-1"]);
+    bad_input_in(d, &["upsample", "--bogus"], &["--bogus"]);
+    bad_input_in(d, &["convert", "in.png"], &["--output"]);
+    bad_input_in(d, &["frobnicate"], &["frobnicate"]);
+    bad_input_in(d, &[], &["subcommand"]);
+    bad_input_in(d, &["bench", "lookup", "--queries", &"9".repeat(5000)], &["--queries"]);
+    let help = run_in(Some(d), &["upsample", "--help"]);
+    assert_eq!(help.code, Some(0));
+    assert!(help.stdout.contains("Usage:") && help.stdout.contains("--threads"), "{}", help.stdout);
+    let version = run_in(Some(d), &["--version"]);
+    assert_eq!(version.code, Some(0));
+    assert!(version.stdout.starts_with("tetraspec "), "{}", version.stdout);
+}
+
+#[test]
+fn threads_is_one_global_option() {
+    let a = ok(&["upsample", "--threads", "1", "--rgb", "0.2,0.4,0.6", "--format", "csv"]);
+    let b = ok(&["--threads", "2", "upsample", "--rgb", "0.2,0.4,0.6", "--format", "csv"]);
+    let c = ok(&["upsample", "--threads", "0", "--rgb", "0.2,0.4,0.6", "--format", "csv"]);
+    assert_eq!(a.stdout, b.stdout);
+    assert_eq!(a.stdout, c.stdout);
+    let v = json(&["bench", "construct", "--threads", "1", "--json", "--queries", "100"]);
+    assert!(v.is_object(), "{v}");
+}
