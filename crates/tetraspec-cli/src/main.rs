@@ -57,7 +57,7 @@ enum Command {
 /// Longest error line: a last guard should some message echo a long input whole.
 const MAX_MESSAGE: usize = 2000;
 
-/// Longest echo of the user's text in a usage error.
+/// Longest word (the user's text echoed) in a usage error.
 const MAX_ECHO: usize = 200;
 
 /// Clap's error as one line `tetraspec: error: ...` (its message, the user's text in it
@@ -82,7 +82,10 @@ fn usage_error(e: &clap::Error) -> ExitCode {
             let message = parts.join(" ");
             let message = message.strip_prefix("error:").map_or(message.as_str(), str::trim_start);
             let message = if message.is_empty() { "invalid usage" } else { message };
-            eprintln!("tetraspec: error: {}", tetraspec::input::abbreviate(message, MAX_ECHO));
+            // Each long word (a value echoed) is shortened, so the option's name stays.
+            let words: Vec<String> =
+                message.split(' ').map(|w| tetraspec::input::abbreviate(w, MAX_ECHO)).collect();
+            eprintln!("tetraspec: error: {}", words.join(" "));
         }
     }
     ExitCode::from(2)
