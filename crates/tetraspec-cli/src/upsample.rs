@@ -215,19 +215,13 @@ impl Batch<'_> {
                 write_table_row(out, self.method, q, r)
             }
             // The layout of `serde_json::to_writer_pretty` of the array: elements indented by
-            // two spaces, separated by ",\n" (JSON strings hold no raw line breaks).
+            // one level, separated by ",\n".
             Format::Json if self.queries.len() > 1 => {
-                if index > 0 {
-                    out.extend_from_slice(b",\n");
-                }
-                let text = serde_json::to_string_pretty(&json_of(self.method, q, r))?;
-                for (i, line) in text.split('\n').enumerate() {
-                    if i > 0 {
-                        out.push(b'\n');
-                    }
-                    out.extend_from_slice(b"  ");
-                    out.extend_from_slice(line.as_bytes());
-                }
+                out.extend_from_slice(if index > 0 { b",\n  " } else { b"  " });
+                let mut formatter = serde_json::ser::PrettyFormatter::new();
+                serde_json::ser::Formatter::begin_array(&mut formatter, &mut std::io::sink())?;
+                let mut ser = serde_json::Serializer::with_formatter(out, formatter);
+                serde::Serialize::serialize(&json_of(self.method, q, r), &mut ser)?;
                 Ok(())
             }
             Format::Json => Ok(serde_json::to_writer_pretty(out, &json_of(self.method, q, r))?),
