@@ -1067,14 +1067,24 @@ fn csv_with_duplicate_colour_columns() {
 }
 
 #[test]
-fn too_large_xyz_in_a_batch_names_file_and_line_after_many_rows() {
-    // Past the first block of rows: the output streamed so far is removed.
+fn a_huge_xyz_deep_in_a_streamed_batch_is_mapped_in_its_row() {
+    // Past the first streamed block of rows: the row says it was mapped, the others are exact.
+    let dir = tempfile::tempdir().unwrap();
     let mut text = String::from("X,Y,Z\n");
     for _ in 0..5000 {
         text += "0.2,0.3,0.4\n";
     }
     text += "1e7,1,1\n";
-    bad_csv("c.csv", &text, &["c.csv:5002", "too large"]);
+    fs::write(dir.path().join("c.csv"), text).unwrap();
+    ok_in(Some(dir.path()), &["upsample", "--input", "c.csv", "--output", "out.csv"]);
+    let out = fs::read_to_string(dir.path().join("out.csv")).unwrap();
+    let rows: Vec<&str> = out.lines().skip(1).collect();
+    assert_eq!(rows.len(), 5001);
+    let header: Vec<&str> = out.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "status").expect("a status column");
+    let status_of = |row: &str| row.split(',').nth(col).unwrap_or_default().to_string();
+    assert!(rows[..5000].iter().all(|r| status_of(r) == "exact"), "{}", rows[0]);
+    assert_eq!(status_of(rows[5000]), "mapped");
 }
 
 #[test]

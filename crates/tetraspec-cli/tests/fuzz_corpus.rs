@@ -7,8 +7,11 @@ mod checks;
 
 use std::path::Path;
 
+/// A fuzz target's check: whether the input was accepted.
+type Check = fn(&[u8]) -> bool;
+
 /// Every file of one target's corpus through `check`; returns how many were accepted.
-fn replay(target: &str, check: fn(&[u8]) -> bool) -> (usize, usize) {
+fn replay(target: &str, check: Check) -> (usize, usize) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus").join(target);
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
@@ -22,7 +25,7 @@ fn replay(target: &str, check: fn(&[u8]) -> bool) -> (usize, usize) {
 
 #[test]
 fn every_corpus_file_keeps_the_contract() {
-    let targets: [(&str, fn(&[u8]) -> bool); 5] = [
+    let targets: [(&str, Check); 5] = [
         ("spectra_csv", checks::spectra_csv),
         ("table_file", checks::table_file),
         ("scene_toml", checks::scene_toml),

@@ -289,7 +289,10 @@ fn the_renderer_warns_of_colours_no_reflectance_has_naming_the_material() {
     let warnings: Vec<&str> =
         stderr.lines().filter(|l| l.starts_with("tetraspec: warning: s.toml: ")).collect();
     assert_eq!(warnings.len(), 2, "{stderr}");
-    assert!(warnings.iter().any(|w| w.contains("material 'materials.glowing': rgb [3.0, 0.1, 0.1]")), "{stderr}");
+    assert!(
+        warnings.iter().any(|w| w.contains("material 'materials.glowing': rgb [3.0, 0.1, 0.1]")),
+        "{stderr}"
+    );
     assert!(
         warnings.iter().any(|w| w.contains("material 'materials.hdr': 1 of 2 texels of texture hdr.exr")),
         "{stderr}"
