@@ -43,6 +43,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let space: RgbSpace = args.space.parse()?;
     check_writable(&args.output, args.force)?;
+    crate::output::refuse_inputs(&args.output, &[args.base.files(), args.viewing.files()].concat())?;
     let colorimeter = args.viewing.colorimeter()?;
     let recipe = match args.method {
         MethodKind::Sigmoid => Recipe {

@@ -77,7 +77,20 @@ pub struct BaseArgs {
     pub no_fallback: bool,
 }
 
+impl ViewingArgs {
+    /// The file the illuminant is read from, when it is one.
+    pub fn files(&self) -> Vec<&Path> {
+        let p = Path::new(&self.illuminant);
+        if p.is_file() { vec![p] } else { Vec::new() }
+    }
+}
+
 impl BaseArgs {
+    /// The files of the base set (`--base`).
+    pub fn files(&self) -> Vec<&Path> {
+        self.base.iter().map(PathBuf::as_path).collect()
+    }
+
     /// The measured spectra: embedded sets and/or user files, duplicates removed.
     pub fn measured(&self) -> Result<BaseSet> {
         let mut base = if self.no_default_base { BaseSet::new() } else { BaseSet::measured_default() };

@@ -74,6 +74,10 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     parse_wavelengths(&args.wavelengths)?;
     check_writable(&args.output, args.force)?;
+    let mut inputs = [args.base.files(), args.viewing.files()].concat();
+    inputs.push(&args.input);
+    inputs.extend(args.method.table.as_deref());
+    crate::output::refuse_inputs(&args.output, &inputs)?;
     let space: tetraspec::color::RgbSpace = args.space.parse()?;
     let colorimeter = args.viewing.colorimeter()?;
     let method = args.method.build(&colorimeter, &args.base, space)?;

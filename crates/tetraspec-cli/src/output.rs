@@ -62,6 +62,20 @@ pub fn remove_unfinished_on_signal() -> std::io::Result<()> {
     Ok(())
 }
 
+/// Fails when `output` is one of `inputs`, even with `--force`: a command never writes over a
+/// file it reads. Compared as canonical paths; an output that does not exist yet is no input.
+pub fn refuse_inputs(output: &Path, inputs: &[&Path]) -> Result<()> {
+    let Ok(out) = output.canonicalize() else { return Ok(()) };
+    if let Some(input) = inputs.iter().find(|i| i.canonicalize().is_ok_and(|i| i == out)) {
+        bail!(
+            "{}: is an input of the command ({}); outputs never replace inputs, not even with --force",
+            output.display(),
+            input.display()
+        );
+    }
+    Ok(())
+}
+
 /// Fails when `path` exists and `force` is not set.
 pub fn check_writable(path: &Path, force: bool) -> Result<()> {
     if let Ok(meta) = std::fs::symlink_metadata(path) {

@@ -79,6 +79,10 @@ pub fn run(args: Args) -> Result<()> {
     }
     if let Some(out) = &args.output {
         crate::output::check_writable(out, args.force)?;
+        let mut inputs = [args.base.files(), args.viewing.files()].concat();
+        inputs.extend(args.colours.input.as_deref());
+        inputs.extend(args.method.table.as_deref());
+        crate::output::refuse_inputs(out, &inputs)?;
     }
     // Inputs are checked before the (slower) method is built, so bad input fails at once.
     let colorimeter = args.viewing.colorimeter()?;

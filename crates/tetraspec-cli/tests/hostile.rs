@@ -306,3 +306,30 @@ fn the_renderer_warns_of_colours_no_reflectance_has_naming_the_material() {
     );
     assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
 }
+
+#[test]
+fn no_command_writes_over_its_own_input_even_with_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    exr_row(&d.join("a.exr"), &[[0.4, 0.2, 0.1]]);
+    fs::write(d.join("c.csv"), "R,G,B\n0.1,0.2,0.3\n").unwrap();
+    fs::write(d.join("base.csv"), "wavelength,a,b,c,d\n400,0.1,0.2,0.3,0.4\n700,0.5,0.6,0.7,0.8\n").unwrap();
+    let before = fs::read(d.join("a.exr")).unwrap();
+    let input = ["is an input of the command", "not even with --force"];
+    refused(d, &[], &["convert", "a.exr", "-o", "./a.exr", "--force"], &input);
+    assert_eq!(fs::read(d.join("a.exr")).unwrap(), before);
+    refused(d, &[], &["upsample", "--input", "c.csv", "-o", "c.csv", "--force"], &input);
+    refused(
+        d,
+        &[],
+        &["upsample", "--hex", "#808080", "--base", "base.csv", "-o", "base.csv", "--force"],
+        &input,
+    );
+    refused(
+        d,
+        &[],
+        &["bake", "--resolution", "2", "--base", "base.csv", "-o", "base.csv", "--force"],
+        &input,
+    );
+    assert!(fs::read_to_string(d.join("c.csv")).unwrap().starts_with("R,G,B"));
+}
