@@ -219,16 +219,9 @@ fn check_outputs(args: &Args) -> Result<Vec<Output<'_>>> {
 /// Fails when an output is one of `inputs`, even with `--force`: a render never replaces
 /// the files it is made from.
 fn refuse_inputs(outputs: &[Output<'_>], inputs: &[PathBuf]) -> Result<()> {
-    for input in inputs {
-        // An input that cannot be resolved was not read, so nothing can be written over it.
-        let Ok(input) = input.canonicalize() else { continue };
-        if let Some(o) = outputs.iter().find(|o| o.canonical == input) {
-            bail!(
-                "{}: is an input of the render ({}); outputs never replace inputs, not even with --force",
-                o.name(),
-                input.display()
-            );
-        }
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    for o in outputs {
+        crate::output::refuse_inputs(o.path, &inputs).with_context(|| o.option)?;
     }
     Ok(())
 }

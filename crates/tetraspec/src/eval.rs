@@ -43,15 +43,36 @@ pub struct Summary {
 impl Summary {
     /// Summarises `values` (NaN-free); all zero for an empty sample.
     pub fn of(values: &[f64]) -> Self {
-        if values.is_empty() {
-            return Summary::default();
+        match Sorted::of(values) {
+            Some(v) => Summary { median: v.median(), p95: v.rank(0.95), max: v.max() },
+            None => Summary::default(),
         }
+    }
+}
+
+/// A non-empty sample in increasing order, for its quantiles.
+struct Sorted(Vec<f64>);
+
+impl Sorted {
+    fn of(values: &[f64]) -> Option<Self> {
         let mut v = values.to_vec();
         v.sort_by(f64::total_cmp);
-        let rank = |q: f64| v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
-        let median =
-            if v.len() % 2 == 1 { v[v.len() / 2] } else { 0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2]) };
-        Summary { median, p95: rank(0.95), max: v[v.len() - 1] }
+        (!v.is_empty()).then_some(Sorted(v))
+    }
+
+    /// The `q` quantile by nearest rank.
+    fn rank(&self, q: f64) -> f64 {
+        let v = &self.0;
+        v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1]
+    }
+
+    fn median(&self) -> f64 {
+        let v = &self.0;
+        if v.len() % 2 == 1 { v[v.len() / 2] } else { 0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2]) }
+    }
+
+    fn max(&self) -> f64 {
+        self.0[self.0.len() - 1]
     }
 }
 
@@ -249,13 +270,10 @@ pub struct Tail {
 impl Tail {
     /// Summarises `values` (NaN-free); all zero for an empty sample.
     pub fn of(values: &[f64]) -> Self {
-        if values.is_empty() {
-            return Tail::default();
+        match Sorted::of(values) {
+            Some(v) => Tail { median: v.median(), p99: v.rank(0.99), max: v.max() },
+            None => Tail::default(),
         }
-        let mut v = values.to_vec();
-        v.sort_by(f64::total_cmp);
-        let rank = |q: f64| v[((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1];
-        Tail { median: Summary::of(&v).median, p99: rank(0.99), max: v[v.len() - 1] }
     }
 }
 
