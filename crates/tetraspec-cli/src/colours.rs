@@ -6,9 +6,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use tetraspec::cie::Colorimeter;
-use tetraspec::color::{RgbSpace, Xyz, hex_to_linear_srgb, srgb_decode};
+use tetraspec::color::{ColorColumns, RgbSpace, Xyz, hex_to_linear_srgb, parse_color_csv, srgb_decode};
 use tetraspec::input::abbreviate;
-use tetraspec::spectrum::LineCounter;
 
 use crate::common::{MAX_ECHO, parse_triplet};
 
@@ -114,92 +113,20 @@ fn command_line_queries(
     Ok(queries)
 }
 
-/// Reads a CSV of colours: X,Y,Z or R,G,B columns found by header, case-insensitive.
+/// Reads a CSV of colours ([`parse_color_csv`]: X,Y,Z or R,G,B columns found by header).
 fn read_colours(path: &Path, to_xyz: &dyn Fn([f64; 3]) -> Xyz) -> Result<Vec<Query>> {
-    let file = path.display().to_string();
     let text = tetraspec::input::read_bytes(path)?;
-    let mut lines = LineCounter::new(&text);
-    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_slice());
-    let header = reader.headers().with_context(|| format!("{file}:1: cannot read the header"))?.clone();
-    check_duplicates(&file, &header)?;
-    let find = |names: [&str; 3]| -> Option<[usize; 3]> {
-        let pos = names.map(|n| header.iter().position(|h| h.eq_ignore_ascii_case(n)));
-        Some([pos[0]?, pos[1]?, pos[2]?])
-    };
-    let (columns, is_xyz) = match (find(["X", "Y", "Z"]), find(["R", "G", "B"])) {
-        (Some(_), Some(_)) => {
-            bail!("{file}:1: the header has both X,Y,Z and R,G,B columns; keep one set")
-        }
-        (Some(c), None) => (c, true),
-        (None, Some(c)) => (c, false),
-        (None, None) => bail!(
-            "{file}:1: the header needs columns X,Y,Z or R,G,B (found: {})",
-            abbreviate(&header.iter().collect::<Vec<_>>().join(","), MAX_ECHO)
-        ),
-    };
-    let mut queries = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| {
-            let line = e.position().map_or(0, |p| lines.line_at(p.byte()));
-            anyhow::anyhow!("{file}:{line}: {e}")
-        })?;
-        let line = record.position().map_or(0, |p| lines.line_at(p.byte()));
-        let mut v = [0.0; 3];
-        for (k, &c) in columns.iter().enumerate() {
-            let raw = record.get(c).unwrap_or("");
-            let cell = abbreviate(raw, MAX_ECHO);
-            let name = &header[c];
-            v[k] = match raw.parse::<f64>() {
-                Ok(x) if x.is_finite() => x,
-                Ok(_) => bail!("{file}:{line}: column '{name}': '{cell}' is not a finite number"),
-                Err(_) if raw.is_empty() => bail!("{file}:{line}: column '{name}': empty value"),
-                Err(_) => bail!("{file}:{line}: column '{name}': '{cell}' is not a number"),
-            };
-            if is_xyz && v[k] < 0.0 {
-                bail!("{file}:{line}: column '{name}': XYZ values cannot be negative ({cell})");
-            }
-        }
-        let xyz = if is_xyz { Xyz::from(v) } else { to_xyz(v) };
-        queries.push(Query { label: format!("line {line}"), xyz, line: Some(line) });
-    }
-    if queries.is_empty() {
-        bail!("{file}: no colours after the header");
-    }
-    Ok(queries)
-}
-
-/// Refuses a header naming one of the colour columns twice (any case): which would be used is
-/// a guess.
-fn check_duplicates(file: &str, header: &csv::StringRecord) -> Result<()> {
-    for name in ["X", "Y", "Z", "R", "G", "B"] {
-        let found: Vec<(usize, &str)> =
-            header.iter().enumerate().filter(|(_, h)| h.eq_ignore_ascii_case(name)).collect();
-        if found.len() > 1 {
-            let list: Vec<String> = found.iter().map(|(i, h)| format!("{} '{h}'", i + 1)).collect();
-            bail!(
-                "{file}:1: column {name} appears {} times (columns {}); keep one",
-                found.len(),
-                list.join(", ")
-            );
-        }
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn header(s: &str) -> csv::StringRecord {
-        csv::StringRecord::from(s.split(',').collect::<Vec<_>>())
-    }
-
-    #[test]
-    fn duplicate_colour_columns_are_refused_in_any_case() {
-        let err = check_duplicates("c.csv", &header("R,G,B,R")).unwrap_err().to_string();
-        assert!(err.starts_with("c.csv:1: column R appears 2 times (columns 1 'R', 4 'R')"), "{err}");
-        let err = check_duplicates("c.csv", &header("R,G,B,r,g,b")).unwrap_err().to_string();
-        assert!(err.contains("column R") && err.contains("4 'r'"), "{err}");
-        assert!(check_duplicates("c.csv", &header("R,G,B,name,x2")).is_ok());
-    }
+    let table = parse_color_csv(&text, &path.display().to_string())?;
+    Ok(table
+        .rows
+        .iter()
+        .map(|row| Query {
+            label: format!("line {}", row.line),
+            xyz: match table.columns {
+                ColorColumns::Xyz => Xyz::from(row.values),
+                ColorColumns::Rgb => to_xyz(row.values),
+            },
+            line: Some(row.line),
+        })
+        .collect())
 }

@@ -218,7 +218,7 @@ pub fn count_in(range: std::ops::RangeInclusive<u64>) -> clap::builder::RangedU6
 }
 
 /// Longest echo of a user's value in an error.
-pub const MAX_ECHO: usize = 80;
+pub use tetraspec::input::MAX_ECHO;
 
 /// Comma-separated finite numbers.
 pub fn parse_list(s: &str) -> Result<Vec<f64>> {

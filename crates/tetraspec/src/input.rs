@@ -140,6 +140,9 @@ pub fn read_text(path: &Path) -> Result<String> {
     })
 }
 
+/// The most characters of a user's input an error line echoes.
+pub const MAX_ECHO: usize = 80;
+
 /// `text` cut to at most `max` characters with an ellipsis, for echoing a user's input in an
 /// error line without printing a 5 MB cell whole.
 ///

@@ -96,7 +96,7 @@ pub fn write_spectra_csv(out: impl Write, table: &SpectraTable) -> std::io::Resu
 type Rows = Vec<(u64, Vec<String>)>;
 
 /// Line numbers from byte offsets, counted as a file is read front to back. (The csv crate's
-/// own line count skips blank lines.)
+/// own line count skips blank lines.) Lines end at LF, CRLF or a lone CR.
 #[derive(Debug)]
 pub struct LineCounter<'a> {
     text: &'a [u8],
@@ -118,7 +118,12 @@ impl<'a> LineCounter<'a> {
             byte += 1;
         }
         if byte >= self.byte {
-            self.line += self.text[self.byte..byte].iter().filter(|&&b| b == b'\n').count() as u64;
+            // A line ends at LF, CRLF or a lone CR, as the csv crate's records do.
+            let text = self.text;
+            let ends = (self.byte..byte)
+                .filter(|&i| text[i] == b'\n' || (text[i] == b'\r' && text.get(i + 1) != Some(&b'\n')))
+                .count();
+            self.line += ends as u64;
             self.byte = byte;
         }
         self.line
