@@ -5,11 +5,11 @@
 //! (see [`crate::spectral_exr`]), with the input's linear RGB as the `R`, `G`, `B` preview and
 //! its alpha, straight, as `A`.
 //!
-//! Inputs:
-//! - PNG or JPEG, 8 or 16 bits, grey or RGB, with or without alpha, taken as sRGB-encoded
-//!   (embedded gamma or ICC profiles are not read) and decoded with the sRGB transfer function;
-//! - OpenEXR: the `R`, `G`, `B` (and `A` if present) channels of the first layer that has them,
-//!   taken as linear.
+//! Inputs are read by [`tetraspec_render::texture::read_rgba`], the reader textures use:
+//! PNG or JPEG, 8 or 16 bits, grey or RGB, with or without alpha, taken as sRGB-encoded and
+//! decoded with the sRGB transfer function (embedded gamma or ICC profiles are not read);
+//! OpenEXR, the `R`, `G`, `B` (and `A` if present) channels of the first layer that has them,
+//! taken as linear. Sizes are checked against the input limits before pixels are allocated.
 //!
 //! The decoded RGB is taken as linear RGB of `--space`, sRGB for the common case, and looked
 //! up through the method's fast path ([`tetraspec::methods::Method::lookup`]). The header
@@ -18,20 +18,18 @@
 //! `tetraspecBaseFingerprint`. The input image is held in memory (16 bytes a pixel); the
 //! spectral output is produced and written strip by strip, in bounded memory.
 
-use std::io::{IsTerminal, Read};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use anyhow::{Result, anyhow, bail};
-use exr::prelude::{ReadChannels, ReadLayers, ReadSpecificChannel};
+use anyhow::{Result, anyhow};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use tetraspec::color::srgb_decode;
 use tetraspec::input::Limits;
 use tetraspec::methods::{Method, RgbToSpectrum};
 use tetraspec::spectrum::{SAMPLES, wavelength};
-use tetraspec_render::texture::decode_image;
+use tetraspec_render::texture::{RgbaImage, read_rgba};
 
 use crate::output::check_writable;
 use crate::spectral_exr::{self, Layout, Strip};
@@ -227,113 +225,13 @@ pub fn parse_wavelengths(spec: &str) -> Result<Vec<f64>> {
     Ok((0..=steps as usize).map(|i| start + i as f64 * step).collect())
 }
 
-/// An input image: linear RGB and straight alpha (1 where the file has none), row-major.
-#[derive(Clone, Debug)]
-pub struct InputImage {
-    /// Width in pixels.
-    pub width: usize,
-    /// Height in pixels.
-    pub height: usize,
-    /// Whether the file had an alpha channel.
-    pub alpha: bool,
-    /// Linear R, G, B and A per pixel.
-    pub pixels: Vec<[f32; 4]>,
-}
+/// The input image: linear RGB and straight alpha, row-major.
+pub type InputImage = RgbaImage;
 
-/// Reads a PNG, JPEG or OpenEXR image (see the module docs for what each is taken to hold).
+/// Reads a PNG, JPEG or OpenEXR image (see the module docs for what each is taken to hold)
+/// within the environment's [`Limits`].
 pub fn read_input(path: &Path) -> Result<InputImage> {
-    let mut magic = [0_u8; 4];
-    let (mut file, _) = tetraspec::input::open(path, &Limits::from_env()?)?;
-    let is_exr = file.read_exact(&mut magic).is_ok() && magic == [0x76, 0x2f, 0x31, 0x01];
-    drop(file);
-    let image = if is_exr { read_exr(path)? } else { read_png_or_jpeg(path)? };
-    if image.width == 0 || image.height == 0 {
-        bail!("{}: the image is empty", path.display());
-    }
-    // NaN or infinite values (possible in OpenEXR) have no colour: refuse them, naming the pixel.
-    if let Some(k) = image.pixels.iter().position(|p| p.iter().any(|v| !v.is_finite())) {
-        bail!(
-            "{}: pixel ({}, {}) has a non-finite value {:?}",
-            path.display(),
-            k % image.width,
-            k / image.width,
-            image.pixels[k]
-        );
-    }
-    Ok(image)
-}
-
-fn read_png_or_jpeg(path: &Path) -> Result<InputImage> {
-    let (format, img) = decode_image(path)?;
-    if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Jpeg) {
-        bail!("{}: unsupported image format {format:?} (expected PNG, JPEG or OpenEXR)", path.display());
-    }
-    let (width, height) = (img.width() as usize, img.height() as usize);
-    let alpha = img.color().has_alpha();
-    let sixteen_bit = img.color().bytes_per_pixel() > img.color().channel_count();
-    let linear = |v: f64| srgb_decode(v) as f32;
-    let pixels: Vec<[f32; 4]> = if sixteen_bit {
-        let buf = img.into_rgba16();
-        buf.as_raw()
-            .par_chunks_exact(4)
-            .map(|p| {
-                let c = |v: u16| f64::from(v) / 65535.0;
-                [linear(c(p[0])), linear(c(p[1])), linear(c(p[2])), c(p[3]) as f32]
-            })
-            .collect()
-    } else {
-        let buf = img.into_rgba8();
-        let table: Vec<f32> = (0..=255_u8).map(|v| linear(f64::from(v) / 255.0)).collect();
-        buf.as_raw()
-            .par_chunks_exact(4)
-            .map(|p| {
-                [table[p[0] as usize], table[p[1] as usize], table[p[2] as usize], f32::from(p[3]) / 255.0]
-            })
-            .collect()
-    };
-    Ok(InputImage { width, height, alpha, pixels })
-}
-
-fn read_exr(path: &Path) -> Result<InputImage> {
-    // The header's size, checked before the pixels are allocated.
-    let meta = exr::meta::MetaData::read_from_file(path, false)
-        .map_err(|e| anyhow!("{}: cannot read the OpenEXR header: {e}", path.display()))?;
-    let limits = Limits::from_env()?;
-    for header in &meta.headers {
-        let size = header.layer_size;
-        limits.check_image(path, size.width() as u64, size.height() as u64)?;
-    }
-    struct Collected {
-        width: usize,
-        alpha: bool,
-        pixels: Vec<[f32; 4]>,
-    }
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .specific_channels()
-        .required("R")
-        .required("G")
-        .required("B")
-        .optional("A", 1.0_f32)
-        .collect_pixels(
-            |size, (_, _, _, a)| Collected {
-                width: size.width(),
-                alpha: a.is_some(),
-                pixels: vec![[0.0; 4]; size.area()],
-            },
-            |c: &mut Collected, pos, (r, g, b, a): (f32, f32, f32, f32)| {
-                c.pixels[pos.y() * c.width + pos.x()] = [r, g, b, a]
-            },
-        )
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .map_err(|e| anyhow!("{}: cannot read R, G, B channels from OpenEXR: {e}", path.display()))?;
-    let layer = image.layer_data;
-    let (width, height) = (layer.size.width(), layer.size.height());
-    let c = layer.channel_data.pixels;
-    Ok(InputImage { width, height, alpha: c.alpha, pixels: c.pixels })
+    Ok(read_rgba(path, &Limits::from_env()?)?)
 }
 
 #[cfg(test)]
@@ -342,6 +240,7 @@ mod tests {
     use crate::output::WriteFailure;
     use std::sync::Arc;
     use tetraspec::cie::Colorimeter;
+    use tetraspec::color::srgb_decode;
     use tetraspec::color::{RgbSpace, Xyz, delta_e2000};
     use tetraspec::construct::Upsampler;
     use tetraspec::spectrum::Spectrum;

@@ -1,8 +1,19 @@
-//! RGB image textures: decoded to linear RGB once, looked up bilinearly with wrapping.
+//! Image input and RGB image textures.
+//!
+//! [`read_rgba`] is the one reader of images for their colours, used by textures and by
+//! `tetraspec convert`: PNG or JPEG (8 or 16 bits, grey or RGB, with or without alpha) taken as
+//! sRGB-encoded and decoded with the sRGB transfer function (embedded gamma or ICC profiles are
+//! not read); OpenEXR, the `R`, `G`, `B` (and `A` if present) channels of the first layer that
+//! has them, taken as linear. The file's size and the header's pixel count are checked against
+//! [`Limits`] before any pixel is allocated. A [`Texture`] is such an image's RGB, looked up
+//! bilinearly with wrapping.
 
+use std::io::Read;
 use std::path::Path;
 
+use exr::prelude::{ReadChannels, ReadLayers, ReadSpecificChannel};
 use glam::Vec2;
+use rayon::prelude::*;
 use tetraspec::color::srgb_decode;
 use tetraspec::input::Limits;
 
@@ -66,6 +77,132 @@ pub fn decode_image_with(
     Ok((format, img))
 }
 
+/// An image read for its colours: linear RGB and straight alpha (1 where the file has none),
+/// row-major from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RgbaImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Whether the file had an alpha channel.
+    pub alpha: bool,
+    /// Linear R, G, B and A per pixel.
+    pub pixels: Vec<[f32; 4]>,
+}
+
+/// Reads a PNG, JPEG or OpenEXR image's linear RGB and alpha (see the module docs for what
+/// each format is taken to hold), within `limits`. Refuses empty images and, naming the pixel,
+/// non-finite values (possible in OpenEXR: they have no colour).
+///
+/// ```
+/// use tetraspec::input::Limits;
+/// use tetraspec_render::texture::read_rgba;
+///
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("two.png");
+/// image::RgbImage::from_raw(2, 1, vec![255, 0, 0, 0, 0, 0]).unwrap().save(&path).unwrap();
+/// let img = read_rgba(&path, &Limits::default()).unwrap();
+/// assert_eq!((img.width, img.height, img.alpha), (2, 1, false));
+/// assert_eq!(img.pixels[0], [1.0, 0.0, 0.0, 1.0]);
+/// ```
+pub fn read_rgba(path: &Path, limits: &Limits) -> tetraspec::Result<RgbaImage> {
+    let fail = |message: String| tetraspec::Error::Input { path: path.to_path_buf(), message };
+    let mut magic = [0_u8; 4];
+    let (mut file, _) = tetraspec::input::open(path, limits)?;
+    let is_exr = file.read_exact(&mut magic).is_ok() && magic == [0x76, 0x2f, 0x31, 0x01];
+    drop(file);
+    let image = if is_exr { read_exr(path, limits)? } else { read_png_or_jpeg(path, limits)? };
+    if image.width == 0 || image.height == 0 {
+        return Err(fail("the image is empty".into()));
+    }
+    if let Some(k) = image.pixels.iter().position(|p| p.iter().any(|v| !v.is_finite())) {
+        return Err(fail(format!(
+            "pixel ({}, {}) has a non-finite value {:?}",
+            k % image.width,
+            k / image.width,
+            image.pixels[k]
+        )));
+    }
+    Ok(image)
+}
+
+fn read_png_or_jpeg(path: &Path, limits: &Limits) -> tetraspec::Result<RgbaImage> {
+    let (format, img) = decode_image_with(path, limits)?;
+    if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Jpeg) {
+        return Err(tetraspec::Error::Input {
+            path: path.to_path_buf(),
+            message: format!("unsupported image format {format:?} (expected PNG, JPEG or OpenEXR)"),
+        });
+    }
+    let (width, height) = (img.width() as usize, img.height() as usize);
+    let alpha = img.color().has_alpha();
+    let sixteen_bit = img.color().bytes_per_pixel() > img.color().channel_count();
+    let linear = |v: f64| srgb_decode(v) as f32;
+    let pixels: Vec<[f32; 4]> = if sixteen_bit {
+        let buf = img.into_rgba16();
+        buf.as_raw()
+            .par_chunks_exact(4)
+            .map(|p| {
+                let c = |v: u16| f64::from(v) / 65535.0;
+                [linear(c(p[0])), linear(c(p[1])), linear(c(p[2])), c(p[3]) as f32]
+            })
+            .collect()
+    } else {
+        let buf = img.into_rgba8();
+        let table: Vec<f32> = (0..=255_u8).map(|v| linear(f64::from(v) / 255.0)).collect();
+        buf.as_raw()
+            .par_chunks_exact(4)
+            .map(|p| {
+                [table[p[0] as usize], table[p[1] as usize], table[p[2] as usize], f32::from(p[3]) / 255.0]
+            })
+            .collect()
+    };
+    Ok(RgbaImage { width, height, alpha, pixels })
+}
+
+fn read_exr(path: &Path, limits: &Limits) -> tetraspec::Result<RgbaImage> {
+    let fail = |message: String| tetraspec::Error::Input { path: path.to_path_buf(), message };
+    // The header's sizes, checked before the pixels are allocated.
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| fail(format!("cannot read the OpenEXR header: {e}")))?;
+    for header in &meta.headers {
+        let size = header.layer_size;
+        limits.check_image(path, size.width() as u64, size.height() as u64)?;
+    }
+    struct Collected {
+        width: usize,
+        alpha: bool,
+        pixels: Vec<[f32; 4]>,
+    }
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .specific_channels()
+        .required("R")
+        .required("G")
+        .required("B")
+        .optional("A", 1.0_f32)
+        .collect_pixels(
+            |size, (_, _, _, a)| Collected {
+                width: size.width(),
+                alpha: a.is_some(),
+                pixels: vec![[0.0; 4]; size.area()],
+            },
+            |c: &mut Collected, pos, (r, g, b, a): (f32, f32, f32, f32)| {
+                c.pixels[pos.y() * c.width + pos.x()] = [r, g, b, a]
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .map_err(|e| fail(format!("cannot read R, G, B channels from OpenEXR: {e}")))?;
+    let layer = image.layer_data;
+    let (width, height) = (layer.size.width(), layer.size.height());
+    let c = layer.channel_data.pixels;
+    Ok(RgbaImage { width, height, alpha: c.alpha, pixels: c.pixels })
+}
+
 impl Texture {
     /// From linear RGB texels in rows from the top.
     pub fn new(width: usize, height: usize, texels: Vec<[f32; 3]>) -> Result<Self> {
@@ -78,27 +215,16 @@ impl Texture {
         Ok(Texture { width, height, texels })
     }
 
-    /// Reads a PNG or JPEG (sRGB-encoded: decoded to linear) or OpenEXR (linear) image.
+    /// Reads a texture through [`read_rgba`] within the environment's [`Limits`] (its alpha,
+    /// if any, is dropped).
     pub fn read(path: &Path) -> Result<Self> {
         let fail = |message: String| Error::Texture { path: path.display().to_string(), message };
-        let (_, img) = decode_image(path).map_err(|e| match e {
+        let img = Limits::from_env().and_then(|limits| read_rgba(path, &limits)).map_err(|e| match e {
             tetraspec::Error::Input { message, .. } => fail(message),
             other => other.into(),
         })?;
-        let linear = matches!(img.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
-        let rgb = img.to_rgb32f();
-        let (w, h) = (rgb.width() as usize, rgb.height() as usize);
-        let texels = rgb
-            .pixels()
-            .map(|p| {
-                let c = [p.0[0], p.0[1], p.0[2]];
-                if linear { c } else { c.map(|v| srgb_decode(f64::from(v)) as f32) }
-            })
-            .collect::<Vec<_>>();
-        if texels.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(fail("holds a value that is not a finite number".into()));
-        }
-        Texture::new(w, h, texels).map_err(|_| fail("empty image".into()))
+        let texels = img.pixels.iter().map(|p| [p[0], p[1], p[2]]).collect();
+        Texture::new(img.width, img.height, texels).map_err(|_| fail("empty image".into()))
     }
 
     /// The linear RGB texels, row by row.
