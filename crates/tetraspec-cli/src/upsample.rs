@@ -9,7 +9,6 @@ use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use serde_json::json;
 use tetraspec::color::RgbSpace;
 use tetraspec::methods::{Answer, Contribution, Method, emission};
 use tetraspec::spectrum::{SAMPLES, Spectrum, wavelength, wavelengths};
@@ -233,23 +232,23 @@ impl Batch<'_> {
     }
 }
 
-/// One CSV row, written directly: its fields (a status name and numbers) never need quoting,
-/// so this is what the csv crate writes, without its allocations per field.
+/// One CSV row, written directly: its fields (a status name and numbers) never need quoting.
+/// Numbers are printed by `zmij` in the shortest form that reads back exactly, as `serde_json`
+/// prints them in the JSON output (`1.0`, `0.25`, `1.2e-10`), several times faster than `Display`.
 fn write_csv_row(w: &mut Vec<u8>, r: &Row) -> std::io::Result<()> {
-    write!(w, "{},{}", r.answer.status().name(), r.answer.delta_e2000())?;
-    for v in r.values().values() {
-        write!(w, ",{v}")?;
+    let mut number = zmij::Buffer::new();
+    w.extend_from_slice(r.answer.status().name().as_bytes());
+    for v in std::iter::once(r.answer.delta_e2000()).chain(r.values().values().iter().copied()) {
+        w.push(b',');
+        w.extend_from_slice(number.format(v).as_bytes());
     }
     w.push(b'\n');
     Ok(())
 }
 
-/// A contribution's name and source set in the method's base set.
-fn contribution_names(method: &dyn Method, c: &Contribution) -> (String, String) {
-    method
-        .base()
-        .map(|base| (base.name(c.index).to_string(), base.source(c.index).name.clone()))
-        .unwrap_or_default()
+/// A contribution's name and source set in the method's base set (empty for a table).
+fn contribution_names<'a>(method: &'a dyn Method, c: &Contribution) -> (&'a str, &'a str) {
+    method.base().map_or(("", ""), |base| (base.name(c.index), base.source(c.index).name.as_str()))
 }
 
 /// The blend, heaviest first.
@@ -259,38 +258,75 @@ fn by_weight(answer: &Answer) -> Vec<Contribution> {
     blend
 }
 
-fn json_of(method: &dyn Method, q: &Query, r: &Row) -> serde_json::Value {
+/// The canonical grid, which every JSON row lists.
+static WAVELENGTHS: std::sync::LazyLock<[f64; SAMPLES]> = std::sync::LazyLock::new(wavelengths);
+
+/// One colour's JSON object, serialised straight from borrowed data (no `serde_json::Value`
+/// per row), its keys in alphabetical order as a JSON map of them would have them.
+#[derive(serde::Serialize)]
+struct JsonRow<'a> {
+    blend: Vec<JsonContribution<'a>>,
+    blend_size: usize,
+    delta_e2000: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    emission_scale: Option<f64>,
+    illuminant: &'a str,
+    input: &'a str,
+    input_xyz: [f64; 3],
+    method: &'static str,
+    observer: &'static str,
+    output_xyz: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    radiance: Option<&'a [f64]>,
+    reflectance: &'a [f64],
+    status: &'static str,
+    step: &'static str,
+    wavelengths_nm: &'static [f64],
+}
+
+/// One spectrum of a blend in the JSON output.
+#[derive(serde::Serialize)]
+struct JsonContribution<'a> {
+    corner: Option<String>,
+    index: usize,
+    name: &'a str,
+    source: &'a str,
+    weight: f64,
+}
+
+fn json_of<'a>(method: &'a dyn Method, q: &'a Query, r: &'a Row) -> JsonRow<'a> {
     let colorimeter = method.colorimeter();
     let a = &r.answer;
-    let mut v = json!({
-        "input": q.label,
-        "method": method.kind().name(),
-        "illuminant": colorimeter.illuminant().name(),
-        "observer": colorimeter.observer().name(),
-        "input_xyz": a.input_xyz.to_array(),
-        "output_xyz": a.output_xyz.to_array(),
-        "status": a.status().name(),
-        "step": a.provenance.step_name(),
-        "delta_e2000": a.delta_e2000(),
-        "wavelengths_nm": wavelengths().to_vec(),
-        "reflectance": a.spectrum.values().to_vec(),
-        "blend_size": a.blend.len(),
-        "blend": by_weight(a).iter().filter(|c| c.weight >= JSON_MIN_WEIGHT).map(|c| {
-            let (name, source) = contribution_names(method, c);
-            json!({
-                "index": c.index,
-                "weight": c.weight,
-                "corner": c.corner.map(|k| format!("{k:?}")),
-                "name": name,
-                "source": source,
+    JsonRow {
+        blend: by_weight(a)
+            .iter()
+            .filter(|c| c.weight >= JSON_MIN_WEIGHT)
+            .map(|c| {
+                let (name, source) = contribution_names(method, c);
+                JsonContribution {
+                    corner: c.corner.map(|k| format!("{k:?}")),
+                    index: c.index,
+                    name,
+                    source,
+                    weight: c.weight,
+                }
             })
-        }).collect::<Vec<_>>(),
-    });
-    if let Some((scale, radiance)) = &r.emission {
-        v["emission_scale"] = json!(scale);
-        v["radiance"] = json!(radiance.values().to_vec());
+            .collect(),
+        blend_size: a.blend.len(),
+        delta_e2000: a.delta_e2000(),
+        emission_scale: r.emission.as_ref().map(|e| e.0),
+        illuminant: colorimeter.illuminant().name(),
+        input: &q.label,
+        input_xyz: a.input_xyz.to_array(),
+        method: method.kind().name(),
+        observer: colorimeter.observer().name(),
+        output_xyz: a.output_xyz.to_array(),
+        radiance: r.emission.as_ref().map(|e| e.1.values().as_slice()),
+        reflectance: a.spectrum.values(),
+        status: a.status().name(),
+        step: a.provenance.step_name(),
+        wavelengths_nm: WAVELENGTHS.as_slice(),
     }
-    v
 }
 
 fn write_table_row(w: &mut dyn Write, method: &dyn Method, q: &Query, r: &Row) -> std::io::Result<()> {
