@@ -1019,17 +1019,11 @@ fn temporaries(dir: &Path) -> Vec<String> {
     listing(dir).into_iter().filter(|n| n.starts_with(".tetraspec-")).collect()
 }
 
-/// Starts a long batch in `dir`, sends `signal` once its temporary output exists, and returns
+/// Runs `args` in `dir`, sends `signal` once the command's temporary output exists, and returns
 /// the exit code and stderr.
-fn interrupted_batch(dir: &Path, signal: &str) -> (Option<i32>, String) {
-    let mut text = String::from("R,G,B\n");
-    for i in 0..300_000 {
-        text +=
-            &format!("{},{},{}\n", (i % 97) as f64 / 97.0, (i % 89) as f64 / 89.0, (i % 83) as f64 / 83.0);
-    }
-    fs::write(dir.join("big.csv"), text).unwrap();
+fn interrupted(dir: &Path, args: &[&str], signal: &str) -> (Option<i32>, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_tetraspec"))
-        .args(["upsample", "--input", "big.csv", "-o", "out.csv"])
+        .args(args)
         .current_dir(dir)
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -1037,7 +1031,7 @@ fn interrupted_batch(dir: &Path, signal: &str) -> (Option<i32>, String) {
     let start = std::time::Instant::now();
     while temporaries(dir).is_empty() {
         assert!(start.elapsed().as_secs() < 120, "no temporary output appeared");
-        assert!(child.try_wait().unwrap().is_none(), "the batch ended before it was interrupted");
+        assert!(child.try_wait().unwrap().is_none(), "the command ended before it was interrupted");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let status = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
@@ -1046,17 +1040,41 @@ fn interrupted_batch(dir: &Path, signal: &str) -> (Option<i32>, String) {
     (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 
-#[test]
-fn sigint_and_sigterm_remove_the_unfinished_output() {
+/// Checks that `signal` ended the command with its exit code, one line saying what it removed,
+/// and neither `output` nor a temporary file left.
+fn assert_interrupted(dir: &Path, args: &[&str], output: &str) {
     for (signal, code) in [("-INT", 130), ("-TERM", 143)] {
-        let dir = tempfile::tempdir().unwrap();
-        let (exit, stderr) = interrupted_batch(dir.path(), signal);
+        let (exit, stderr) = interrupted(dir, args, signal);
         assert_eq!(exit, Some(code), "{signal}: {stderr}");
         assert_eq!(stderr.lines().count(), 1, "{signal}: {stderr}");
-        assert!(stderr.starts_with("tetraspec: interrupted; removed the unfinished out.csv"), "{stderr}");
-        assert!(temporaries(dir.path()).is_empty(), "{signal}: {:?}", listing(dir.path()));
-        assert!(!dir.path().join("out.csv").exists());
+        let said = format!("tetraspec: interrupted; removed the unfinished {output}");
+        assert!(stderr.starts_with(&said), "{stderr}");
+        assert!(temporaries(dir).is_empty(), "{signal}: {:?}", listing(dir));
+        assert!(!dir.join(output).exists());
     }
+}
+
+#[test]
+fn sigint_and_sigterm_remove_the_unfinished_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("R,G,B\n");
+    for i in 0..300_000 {
+        text +=
+            &format!("{},{},{}\n", (i % 97) as f64 / 97.0, (i % 89) as f64 / 89.0, (i % 83) as f64 / 83.0);
+    }
+    fs::write(dir.path().join("big.csv"), text).unwrap();
+    assert_interrupted(dir.path(), &["upsample", "--input", "big.csv", "-o", "out.csv"], "out.csv");
+}
+
+#[test]
+fn sigint_and_sigterm_remove_an_unfinished_conversion() {
+    let dir = tempfile::tempdir().unwrap();
+    // The direct construction, a few microseconds a pixel: seconds of work for a 1200 x 800 image.
+    let img = image::RgbImage::from_fn(1200, 800, |x, y| {
+        image::Rgb([(x % 251) as u8, (y % 241) as u8, ((x + y) % 239) as u8])
+    });
+    img.save(dir.path().join("big.png")).unwrap();
+    assert_interrupted(dir.path(), &["convert", "big.png", "-o", "out.exr", "--method", "tetra"], "out.exr");
 }
 
 #[test]
