@@ -40,6 +40,23 @@ pub fn spectra_csv(data: &[u8]) -> bool {
     true
 }
 
+/// The colour CSV reader (`upsample --input`): accepted rows are finite, XYZ is not negative,
+/// and the lines they name are lines of the text, in increasing order.
+pub fn colour_csv(data: &[u8]) -> bool {
+    let Ok(table) = tetraspec::color::parse_color_csv(data, "fuzz.csv") else { return false };
+    let lines = data.iter().filter(|&&b| b == b'\n' || b == b'\r').count() as u64 + 1;
+    let mut previous = 2;
+    for row in &table.rows {
+        assert!(row.values.iter().all(|v| v.is_finite()), "an accepted colour is finite");
+        if table.columns == tetraspec::color::ColorColumns::Xyz {
+            assert!(row.values.iter().all(|v| *v >= 0.0), "accepted XYZ is not negative");
+        }
+        assert!(row.line >= previous && row.line <= lines, "line {} of {lines}", row.line);
+        previous = row.line;
+    }
+    !table.rows.is_empty()
+}
+
 /// The table file reader: an accepted table answers every colour with values in [0, 1].
 pub fn table_file(data: &[u8]) -> bool {
     let path = scratch("fuzz.tspec", data);
@@ -73,13 +90,13 @@ pub fn obj_mesh(data: &[u8]) -> bool {
     tetraspec_render::scene::file::parse(&scene, &mesh.with_extension("toml")).is_ok()
 }
 
-/// Image input (PNG, JPEG, OpenEXR) under [`FUZZ_LIMITS`]: an accepted image's texels are
-/// finite where the format cannot hold anything else.
+/// Image input (PNG, JPEG, OpenEXR) of `convert` and textures, under [`FUZZ_LIMITS`]: an
+/// accepted image is within the limits, has as many pixels as its size says, all finite.
 pub fn image(data: &[u8]) -> bool {
     let path = scratch("fuzz.img", data);
-    let Ok((_, img)) = tetraspec_render::texture::decode_image_with(&path, &FUZZ_LIMITS) else {
-        return false;
-    };
-    assert!(u64::from(img.width()) * u64::from(img.height()) <= FUZZ_LIMITS.pixels);
+    let Ok(img) = tetraspec_render::texture::read_rgba(&path, &FUZZ_LIMITS) else { return false };
+    assert!((img.width * img.height) as u64 <= FUZZ_LIMITS.pixels);
+    assert_eq!(img.pixels.len(), img.width * img.height);
+    assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "accepted pixels are finite");
     true
 }

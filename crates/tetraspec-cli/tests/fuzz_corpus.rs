@@ -25,8 +25,9 @@ fn replay(target: &str, check: Check) -> (usize, usize) {
 
 #[test]
 fn every_corpus_file_keeps_the_contract() {
-    let targets: [(&str, Check); 5] = [
+    let targets: [(&str, Check); 6] = [
         ("spectra_csv", checks::spectra_csv),
+        ("colour_csv", checks::colour_csv),
         ("table_file", checks::table_file),
         ("scene_toml", checks::scene_toml),
         ("obj_mesh", checks::obj_mesh),
