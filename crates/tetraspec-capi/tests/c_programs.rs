@@ -1,4 +1,5 @@
-//! C programs against the built library: `examples/c/lookup.c` and `tests/c/api.c`, compiled
+//! C programs against the built library: `examples/c/lookup.c`, `examples/c/upsample.c` and
+//! `tests/c/api.c`, compiled
 //! with the system C compiler (`$CC`, else `cc`) and linked with the static library that cargo
 //! built for this test.
 
@@ -126,6 +127,30 @@ fn lookup_c_prints_the_rust_tables_values() {
     let (ok, stdout, stderr) = run(&lookup, &[&missing]);
     assert!(!ok && stdout.is_empty());
     assert!(stderr.starts_with("lookup: ") && stderr.contains("missing.tsgrid"), "{stderr}");
+}
+
+#[test]
+fn upsample_c_prints_the_rust_construction() {
+    let dir = tempfile::tempdir().unwrap();
+    let upsample = compile(&Path::new(CRATE).join("examples/c/upsample.c"), dir.path());
+    let output = Command::new(&upsample).args(["0.6", "0.25", "0.1"]).output().unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    let mut lines = stdout.lines();
+    let status = lines.next().unwrap();
+    assert!(status.starts_with("status exact, dE2000 "), "{status}");
+    let want = Upsampler::default_d65().upsample_rgb(RgbSpace::Srgb, [0.6, 0.25, 0.1]).unwrap();
+    let got: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let (w, v) = l.split_once(' ').unwrap();
+            (w.parse().unwrap(), v.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(got.len(), SAMPLES);
+    for (i, (w, v)) in got.into_iter().enumerate() {
+        assert_eq!(w, tetraspec::spectrum::wavelength(i));
+        assert_eq!(v, want.spectrum.values()[i], "at {w} nm");
+    }
 }
 
 #[test]
