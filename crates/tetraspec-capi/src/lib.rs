@@ -77,7 +77,13 @@ const _: () = assert!(TETRASPEC_LAMBDA_STEP == tetraspec::spectrum::LAMBDA_STEP)
 /// Thread safety: may be called from any thread.
 #[unsafe(no_mangle)]
 pub extern "C" fn tetraspec_version() -> *const c_char {
-    concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
+    const VERSION: &std::ffi::CStr =
+        match std::ffi::CStr::from_bytes_with_nul(concat!(env!("CARGO_PKG_VERSION"), "\0").as_bytes()) {
+            Ok(v) => v,
+            Err(_) => panic!("the version has no NUL byte"),
+        };
+    // Nothing here can panic; guarded all the same, like every entry point.
+    guarded(VERSION.as_ptr(), || Ok(VERSION.as_ptr()))
 }
 
 /// Writes the wavelengths of the canonical grid (nm) to `out[TETRASPEC_SAMPLES]`: the
@@ -106,6 +112,7 @@ pub unsafe extern "C" fn tetraspec_wavelengths(out: *mut f64) -> TetraspecCode {
 /// Thread safety: may be called from any thread.
 #[unsafe(no_mangle)]
 pub extern "C" fn tetraspec_samples() -> usize {
+    // Nothing here can panic; guarded all the same, like every entry point.
     guarded(TETRASPEC_SAMPLES, || Ok(TETRASPEC_SAMPLES))
 }
 

@@ -174,7 +174,7 @@ pub unsafe extern "C" fn tetraspec_table_values(
         }
         let (w, o) = (wavelengths as usize, out as usize);
         let bytes = n * size_of::<f32>();
-        if w < o + bytes && o < w + bytes {
+        if w < o.saturating_add(bytes) && o < w.saturating_add(bytes) {
             return Err(Failure::invalid("out overlaps wavelengths"));
         }
         // SAFETY: both checked non-null and aligned, `n` values in size, not overlapping;

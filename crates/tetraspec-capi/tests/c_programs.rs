@@ -1,7 +1,7 @@
 //! C programs against the built library: `examples/c/lookup.c`, `examples/c/upsample.c` and
 //! `tests/c/api.c`, compiled
 //! with the system C compiler (`$CC`, else `cc`) and linked with the static library that cargo
-//! built for this test.
+//! built for this test (`lookup.c` also with the shared one).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -14,35 +14,55 @@ use tetraspec::tables::{self, Expected, Grid, SigmoidTable};
 
 const CRATE: &str = env!("CARGO_MANIFEST_DIR");
 
-/// The static library: cargo puts it beside this test's executable (`deps/`), and copies it
-/// one folder up for some builds.
-fn static_library() -> PathBuf {
+/// The folder where cargo put the libraries for this test: beside its executable (`deps/`),
+/// or one folder up for some builds.
+fn library_dir() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let deps = exe.parent().unwrap();
-    let name = if cfg!(windows) { "tetraspec_capi.lib" } else { "libtetraspec_capi.a" };
-    [deps.join(name), deps.parent().unwrap().join(name)]
+    [deps, deps.parent().unwrap()]
         .into_iter()
-        .find(|p| p.is_file())
-        .unwrap_or_else(|| panic!("no {name} next to {}: cargo builds it with the tests", exe.display()))
+        .find(|d| d.join(STATIC_LIBRARY).is_file())
+        .unwrap_or_else(|| {
+            panic!("no {STATIC_LIBRARY} next to {}: cargo builds it with the tests", exe.display())
+        })
+        .to_path_buf()
+}
+
+const STATIC_LIBRARY: &str = if cfg!(windows) { "tetraspec_capi.lib" } else { "libtetraspec_capi.a" };
+
+/// How a program is linked with the library.
+#[derive(Clone, Copy, PartialEq)]
+enum Link {
+    /// The static library: the program stands alone.
+    Static,
+    /// The shared library, found at run time through `LD_LIBRARY_PATH`.
+    Shared,
 }
 
 /// Compiles `source` into `dir`, returning the executable.
-fn compile(source: &Path, dir: &Path) -> PathBuf {
-    let exe = dir.join(source.file_stem().unwrap());
+fn compile(source: &Path, dir: &Path, link: Link) -> PathBuf {
+    let suffix = if link == Link::Shared { "-shared" } else { "" };
+    let exe = dir.join(format!("{}{suffix}", source.file_stem().unwrap().to_str().unwrap()));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
     let mut command = Command::new(&cc);
     command
         .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1"])
         .arg("-I")
         .arg(Path::new(CRATE).join("include"))
-        .arg(source)
-        .arg(static_library())
-        .arg("-o")
-        .arg(&exe);
-    // What the Rust standard library needs from the system, linked statically.
-    if cfg!(target_os = "linux") {
-        command.args(["-lm", "-lpthread", "-ldl"]);
+        .arg(source);
+    match link {
+        Link::Static => {
+            command.arg(library_dir().join(STATIC_LIBRARY));
+            // What the Rust standard library needs from the system, linked statically.
+            if cfg!(target_os = "linux") {
+                command.args(["-lm", "-lpthread", "-ldl"]);
+            }
+        }
+        Link::Shared => {
+            command.arg("-L").arg(library_dir()).arg("-ltetraspec_capi");
+        }
     }
+    command.arg("-o").arg(&exe);
     let output = command.output().unwrap_or_else(|e| panic!("cannot run the C compiler '{cc}': {e}"));
     assert!(
         output.status.success(),
@@ -54,7 +74,7 @@ fn compile(source: &Path, dir: &Path) -> PathBuf {
 }
 
 fn run(exe: &Path, args: &[&Path]) -> (bool, String, String) {
-    let output = Command::new(exe).args(args).output().unwrap();
+    let output = Command::new(exe).args(args).env("LD_LIBRARY_PATH", library_dir()).output().unwrap();
     let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
     (output.status.success(), text(output.stdout), text(output.stderr))
 }
@@ -98,7 +118,7 @@ fn check_lookups(stdout: &str, path: &Path, colorimeter: &Colorimeter, descripti
 #[test]
 fn lookup_c_prints_the_rust_tables_values() {
     let dir = tempfile::tempdir().unwrap();
-    let lookup = compile(&Path::new(CRATE).join("examples/c/lookup.c"), dir.path());
+    let lookup = compile(&Path::new(CRATE).join("examples/c/lookup.c"), dir.path(), Link::Static);
 
     let up = Upsampler::default_d65();
     let grid = dir.path().join("grid.tsgrid");
@@ -122,6 +142,14 @@ fn lookup_c_prints_the_rust_tables_values() {
     let description = "table sigmoid, space rec2020, illuminant D50, observer cie1964, resolution 3";
     check_lookups(&stdout, &sigmoid, &d50, description);
 
+    // Linked with the shared library, the same program prints the same.
+    if cfg!(target_os = "linux") {
+        let shared = compile(&Path::new(CRATE).join("examples/c/lookup.c"), dir.path(), Link::Shared);
+        let (ok, shared_stdout, stderr) = run(&shared, &[&sigmoid]);
+        assert!(ok, "{stderr}");
+        assert_eq!(shared_stdout, stdout);
+    }
+
     // A file that is not there: a message naming it, and exit status 1.
     let missing = dir.path().join("missing.tsgrid");
     let (ok, stdout, stderr) = run(&lookup, &[&missing]);
@@ -132,7 +160,7 @@ fn lookup_c_prints_the_rust_tables_values() {
 #[test]
 fn upsample_c_prints_the_rust_construction() {
     let dir = tempfile::tempdir().unwrap();
-    let upsample = compile(&Path::new(CRATE).join("examples/c/upsample.c"), dir.path());
+    let upsample = compile(&Path::new(CRATE).join("examples/c/upsample.c"), dir.path(), Link::Static);
     let output = Command::new(&upsample).args(["0.6", "0.25", "0.1"]).output().unwrap();
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     let stdout = String::from_utf8(output.stdout).unwrap();
@@ -156,7 +184,7 @@ fn upsample_c_prints_the_rust_construction() {
 #[test]
 fn the_c_api_refuses_bad_arguments_as_c_sees_it() {
     let dir = tempfile::tempdir().unwrap();
-    let api = compile(&Path::new(CRATE).join("tests/c/api.c"), dir.path());
+    let api = compile(&Path::new(CRATE).join("tests/c/api.c"), dir.path(), Link::Static);
     let grid = dir.path().join("grid.tsgrid");
     Grid::bake(&Upsampler::default_d65(), RgbSpace::Srgb, 3, &|_, _| {})
         .unwrap()
