@@ -306,6 +306,14 @@ mod tests {
     use super::*;
     use crate::error::tests::take;
 
+    #[test]
+    fn statuses_map_one_to_one() {
+        let all = [Status::Exact, Status::Fallback, Status::Fitted, Status::Mapped];
+        let mapped: Vec<TetraspecStatus> = all.iter().map(|s| (*s).into()).collect();
+        use TetraspecStatus as T;
+        assert_eq!(mapped, [T::Exact, T::Fallback, T::Fitted, T::Mapped]);
+    }
+
     /// The default upsampler, built once for the tests that only use it.
     struct Shared(*mut TetraspecUpsampler);
     // SAFETY: an upsampler is immutable and its method `Send + Sync`; the tests never free it.
@@ -462,15 +470,25 @@ mod tests {
 
     #[test]
     fn options_name_the_method_illuminant_and_observer() {
+        // A grid (baked in memory, the quickest method that is not the default) under A and
+        // the 10 degree observer: the same spectra as the Rust recipe's, to the bit.
         let o = TetraspecUpsamplerOptions {
-            method: c"SIGMOID".as_ptr(),
+            method: c"GRID".as_ptr(),
             illuminant: c"a".as_ptr(),
             observer: c"cie1964".as_ptr(),
             ..defaults()
         };
         let up = new(&o).unwrap();
-        let (_, info) = xyz(up, [0.3, 0.3, 0.1]).unwrap();
-        assert_eq!(info.status, TetraspecStatus::Fitted);
+        let a = Colorimeter::new(Illuminant::named("A").unwrap(), Observer::Cie1964).unwrap();
+        let rust = Recipe::new(MethodKind::Grid)
+            .build(&a, || Ok(Arc::new(Upsampler::with_defaults(a.clone())?)))
+            .unwrap();
+        let c = [0.3, 0.3, 0.1];
+        let (out, info) = xyz(up, c).unwrap();
+        let want = rust.answer_xyz(Xyz::new(c[0], c[1], c[2])).unwrap();
+        assert_eq!(&out, want.spectrum.values());
+        assert_eq!(info.status, want.status().into());
+        assert_eq!(info.delta_e2000, want.delta_e2000());
         // SAFETY: made above, freed once.
         unsafe { tetraspec_upsampler_free(up) };
 
