@@ -174,9 +174,10 @@ TetraspecTable *tetraspec_table_load(const char *path,
 void tetraspec_table_free(TetraspecTable *table);
 
 // The reflectance, in [0, 1], at `wavelength` (nm) for linear RGB `rgb[3]` of the table's
-// space; RGB outside the unit cube is clamped onto it, wavelengths outside 380-780 nm get
-// the end values. Constant time, no allocation. Returns NaN, and reads nothing, when `table`
-// or `rgb` is NULL or misaligned, or when `rgb` or `wavelength` is NaN or infinite.
+// space; RGB outside the unit cube is clamped onto it. Outside 380-780 nm a grid gives its
+// end values, the sigmoid table its curve's continuation. Constant time, no allocation.
+// Returns NaN, and reads nothing, when `table` or `rgb` is NULL or misaligned, or when `rgb`
+// or `wavelength` is NaN or infinite.
 //
 // Thread safety: may be called from any number of threads at once on the same table.
 //
