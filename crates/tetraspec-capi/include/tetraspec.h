@@ -38,7 +38,7 @@ typedef enum {
   // A file that was read but cannot be used: not a table, truncated, corrupted, a table
   // made for an illuminant that is not built in, a malformed CSV file.
   TETRASPEC_CODE_BAD_FILE = 6,
-  // A bug in tetraspec: a panic was caught at the boundary. The message says where.
+  // A bug in tetraspec: a panic, caught at the boundary; the message carries its own.
   TETRASPEC_CODE_INTERNAL = 7,
 } TetraspecCode;
 

@@ -29,7 +29,7 @@ pub enum TetraspecCode {
     /// A file that was read but cannot be used: not a table, truncated, corrupted, a table
     /// made for an illuminant that is not built in, a malformed CSV file.
     BadFile = 6,
-    /// A bug in tetraspec: a panic was caught at the boundary. The message says where.
+    /// A bug in tetraspec: a panic, caught at the boundary; the message carries its own.
     Internal = 7,
 }
 
