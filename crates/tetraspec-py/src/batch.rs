@@ -216,7 +216,7 @@ impl NativeMethod {
     }
 
     /// Spectra for `(n, 3)` XYZ; `shape` is the caller's leading shape, for errors.
-    fn from_xyz<'py>(
+    fn answer_xyz_rows<'py>(
         &self,
         py: Python<'py>,
         xyz: PyReadonlyArray2<'py, f64>,
@@ -229,7 +229,7 @@ impl NativeMethod {
     }
 
     /// Spectra for `(n, 3)` RGB of `space`, linear or sRGB transfer-encoded.
-    fn from_rgb<'py>(
+    fn answer_rgb_rows<'py>(
         &self,
         py: Python<'py>,
         rgb: PyReadonlyArray2<'py, f64>,
@@ -250,7 +250,7 @@ impl NativeMethod {
     }
 
     /// Spectra for sRGB hex colours (`#rrggbb`, `#rgb`).
-    fn from_hex<'py>(
+    fn answer_hex<'py>(
         &self,
         py: Python<'py>,
         hex: Vec<String>,

@@ -83,7 +83,8 @@ pub fn spectra_from(
             .map(|c| Spectrum::new(c.try_into().expect("81 samples")))
             .collect());
     }
-    let (lo, hi) = (wavelengths_nm[0], wavelengths_nm[m - 1]);
+    let lo = wavelengths_nm.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = wavelengths_nm.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     // The same bound as the library's CSV reader: spectra in micrometres, or of one
     // wavelength, would otherwise become flat spectra.
     if !(lo <= 420.0 && hi >= 680.0) {

@@ -12,14 +12,17 @@ mod colorimetry;
 mod config;
 mod table;
 
-use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 
 /// A library error as the Python exception it is: a file that cannot be read or written is an
-/// `OSError`, anything else is bad input, a `ValueError`.
+/// `OSError` (`FileNotFoundError` when it does not exist), anything else is bad input, a
+/// `ValueError`.
 pub(crate) fn to_py(e: tetraspec::Error) -> PyErr {
-    match e {
+    match &e {
         tetraspec::Error::Io { .. } => PyOSError::new_err(e.to_string()),
+        // A file refused before it is read because it is not there at all.
+        tetraspec::Error::Input { path, .. } if !path.exists() => PyFileNotFoundError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     }
 }

@@ -149,10 +149,14 @@ def _observer(x: Any):
 
 
 def _spectra(x: Any, wavelengths: Any, what: str):
-    """``(leading shape, wavelengths, (n, m) values, labels)`` of spectra in any form."""
+    """``(leading shape, wavelengths, (n, m) values, labels)`` of spectra in any form: an array
+    (on ``wavelengths``, else :data:`WAVELENGTHS`), a ``(wavelengths, array)`` pair, a CSV
+    path, or a colour object."""
     if isinstance(x, (str, os.PathLike)):
         names, values = read_spectra(x)
         return values.shape[:1], WAVELENGTHS, values, names
+    if isinstance(x, tuple) and len(x) == 2 and wavelengths is None:
+        wavelengths, x = x
     if _is_colour(x):
         name, labels, wl, values = _colour_triple(x, what)
         lead = () if np.ndim(x.values) == 1 else (values.shape[0],)
@@ -350,7 +354,7 @@ class Upsampler:
         With ``return_info=True``, returns ``(spectra, Info)``.
         """
         rows, lead = _rows(xyz, "xyz")
-        return self._finish(self._native.from_xyz(rows, list(lead), bool(return_info)), lead, return_info)
+        return self._finish(self._native.answer_xyz_rows(rows, list(lead), bool(return_info)), lead, return_info)
 
     def from_rgb(self, rgb: Any, space: str = "srgb", encoded: bool = False, return_info: bool = False):
         """Spectra ``(..., 81)`` for RGB ``(..., 3)`` of ``space`` (see :data:`RGB_SPACES`).
@@ -359,7 +363,7 @@ class Upsampler:
         gamut, answered like any other); ``encoded=True``: sRGB transfer-encoded values.
         """
         rows, lead = _rows(rgb, "rgb")
-        out = self._native.from_rgb(rows, str(space), bool(encoded), list(lead), bool(return_info))
+        out = self._native.answer_rgb_rows(rows, str(space), bool(encoded), list(lead), bool(return_info))
         return self._finish(out, lead, return_info)
 
     def from_hex(self, hexes: Union[str, Sequence[str]], return_info: bool = False):
@@ -371,7 +375,7 @@ class Upsampler:
             if not isinstance(h, str):
                 raise ValueError(f"colour {i}: expected a hex string, got {type(h).__name__}")
         lead = () if single else (len(items),)
-        return self._finish(self._native.from_hex(items, bool(return_info)), lead, return_info)
+        return self._finish(self._native.answer_hex(items, bool(return_info)), lead, return_info)
 
     def evaluate(
         self,
