@@ -9,8 +9,9 @@
 2. ``Table.values(rgb, 550.0)`` of the default grid on N seeded linear sRGB colours (float32),
    against the library's one-wavelength lookup of the same table file on the same colours.
 
-Each figure is the best of three runs, in nanoseconds per colour. Run from the repository root
-with the package installed; the Rust side is built here (``cargo build --release --example``).
+Each side runs three times, the two taking turns so that both meet the same drifts in the
+machine's load; each figure is the best of its three runs, in nanoseconds per colour. Run with
+the package installed; the Rust side is built here (``cargo build --release --example``).
 """
 
 import argparse
@@ -29,15 +30,6 @@ import numpy as np  # noqa: E402
 import tetraspec  # noqa: E402
 
 CRATE = pathlib.Path(__file__).resolve().parents[1]
-
-
-def best_of_three(f):
-    times = []
-    for _ in range(3):
-        start = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main():
@@ -64,27 +56,39 @@ def main():
         tmp = pathlib.Path(tmp)
         xyz.astype("<f8").tofile(tmp / "xyz.bin")
         rgb32.astype("<f4").tofile(tmp / "rgb.bin")
-        table = tetraspec.Table.bake()
-        table.save(tmp / "grid.tstable")
-        rust = json.loads(
-            subprocess.run(
-                [str(baseline), str(tmp / "xyz.bin"), str(tmp / "rgb.bin"), str(tmp / "grid.tstable")],
-                check=True, capture_output=True, text=True, env=dict(os.environ, RAYON_NUM_THREADS=THREADS),
-            ).stdout
-        )
+        tetraspec.Table.bake().save(tmp / "grid.tstable")
         table = tetraspec.Table.load(tmp / "grid.tstable")
 
-    py_construct = best_of_three(lambda: up.from_xyz(xyz)) * 1e9 / n
-    py_lookup = best_of_three(lambda: table.values(rgb32, 550.0)) * 1e9 / n
+        def rust(*args):
+            r = subprocess.run([str(baseline), *map(str, args)], check=True, capture_output=True, text=True,
+                               env=dict(os.environ, RAYON_NUM_THREADS=THREADS))
+            return json.loads(r.stdout)
+
+        def python(f):
+            start = time.perf_counter()
+            f()
+            return (time.perf_counter() - start) * 1e9 / n
+
+        py_construct, rs_construct, py_lookup, rs_lookup = [], [], [], []
+        for _ in range(3):
+            py_construct.append(python(lambda: up.from_xyz(xyz)))
+            rs_construct.append(rust("construct", tmp / "xyz.bin")["ns_per_colour"])
+        for _ in range(3):
+            py_lookup.append(python(lambda: table.values(rgb32, 550.0)))
+            r = rust("lookup", tmp / "rgb.bin", tmp / "grid.tstable")
+            rs_lookup.append(r["ns_per_colour"])
+    runs = {"from_xyz": py_construct, "rust_batch": rs_construct, "table_values": py_lookup, "rust_lookup": rs_lookup}
+    py_construct, rs_construct, py_lookup, rs_lookup = map(min, (py_construct, rs_construct, py_lookup, rs_lookup))
     result = {
         "colours": n,
-        "threads": {"python": tetraspec.threads(), "rust": rust["threads"]},
+        "threads": {"python": tetraspec.threads(), "rust": r["threads"]},
         "from_xyz_ns_per_colour": py_construct,
-        "rust_batch_ns_per_colour": rust["construct_ns_per_colour"],
-        "from_xyz_over_rust": py_construct / rust["construct_ns_per_colour"],
+        "rust_batch_ns_per_colour": rs_construct,
+        "from_xyz_over_rust": py_construct / rs_construct,
         "table_values_1wl_ns_per_colour": py_lookup,
-        "rust_lookup_1wl_ns_per_colour": rust["lookup_ns_per_colour"],
-        "table_values_over_rust": py_lookup / rust["lookup_ns_per_colour"],
+        "rust_lookup_1wl_ns_per_colour": rs_lookup,
+        "table_values_over_rust": py_lookup / rs_lookup,
+        "runs_ns_per_colour": runs,
     }
     print(json.dumps(result, indent=2))
     ok = result["from_xyz_over_rust"] <= 1.0 and result["table_values_over_rust"] <= 3.0

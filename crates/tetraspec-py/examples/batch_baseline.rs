@@ -1,12 +1,14 @@
 //! The Rust side of `bench/bench.py`: the library's batch path on the same colours the Python
-//! side answers, timed in the same run.
+//! side answers, one timed run per invocation, so that the script can take turns with it.
 //!
-//! `batch_baseline XYZ_FILE RGB_FILE TABLE_FILE`: `XYZ_FILE` holds n XYZ colours (3 n
-//! little-endian f64), `RGB_FILE` m linear sRGB colours (3 m little-endian f32), `TABLE_FILE` a
-//! table file. Prints JSON: nanoseconds per colour of the construction over `XYZ_FILE` (the
-//! default upsampler, readied for the batch as the command line does, its spectra written
-//! into one `(n, 81)` block, rows spread over rayon's threads), and of the table's one-
-//! wavelength lookup over `RGB_FILE` (the same threads), best of three runs each.
+//! - `batch_baseline construct XYZ_FILE`: `XYZ_FILE` holds n XYZ colours (3 n little-endian
+//!   f64); the default upsampler, readied for the batch as the command line readies it (not
+//!   timed), answers them into a new `(n, 81)` block, rows spread over rayon's threads.
+//! - `batch_baseline lookup RGB_FILE TABLE_FILE`: `RGB_FILE` holds m linear sRGB colours (3 m
+//!   little-endian f32); the table file's one-wavelength lookup (550 nm) of each into a new
+//!   block of m values, over the same threads.
+//!
+//! Prints JSON: the threads, the colours, and the nanoseconds per colour of the timed run.
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -23,21 +25,14 @@ fn read(path: &str) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-fn best_of_three(mut f: impl FnMut()) -> f64 {
-    (0..3)
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_secs_f64()
-        })
-        .fold(f64::INFINITY, f64::min)
+/// Nanoseconds per colour of one run of `f` over `n` colours.
+fn time(n: usize, f: impl FnOnce()) -> f64 {
+    let start = Instant::now();
+    f();
+    start.elapsed().as_secs_f64() * 1e9 / n as f64
 }
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let [_, xyz_file, rgb_file, table_file] = args.as_slice() else {
-        panic!("usage: batch_baseline XYZ_FILE RGB_FILE TABLE_FILE");
-    };
+fn construct(xyz_file: &str) -> (usize, f64) {
     let xyz: Vec<Xyz> = read(xyz_file)
         .chunks_exact(24)
         .map(|c| {
@@ -45,45 +40,48 @@ fn main() {
             Xyz::new(v(0), v(1), v(2))
         })
         .collect();
+    let up: Arc<dyn Method> = Arc::new(Upsampler::default_d65());
+    up.prepare(xyz.len());
+    let ns = time(xyz.len(), || {
+        let mut out = vec![0.0f64; xyz.len() * SAMPLES];
+        out.par_chunks_mut(256 * SAMPLES).zip(xyz.par_chunks(256)).for_each(|(o, c)| {
+            for (o, &c) in o.chunks_exact_mut(SAMPLES).zip(c) {
+                o.copy_from_slice(up.answer_xyz(c).expect("finite colours").spectrum.values());
+            }
+        });
+        std::hint::black_box(&out);
+    });
+    (xyz.len(), ns)
+}
+
+fn lookup(rgb_file: &str, table_file: &str) -> (usize, f64) {
     let rgb: Vec<[f32; 3]> = read(rgb_file)
         .chunks_exact(12)
         .map(|c| {
             std::array::from_fn(|k| f32::from_le_bytes(c[4 * k..4 * k + 4].try_into().expect("4 bytes")))
         })
         .collect();
-
-    let up: Arc<dyn Method> = Arc::new(Upsampler::default_d65());
-    let start = Instant::now();
-    up.prepare(xyz.len());
-    let prepare_s = start.elapsed().as_secs_f64();
-    let mut out = vec![0.0f64; xyz.len() * SAMPLES];
-    let construct_s = best_of_three(|| {
-        out.par_chunks_mut(256 * SAMPLES).zip(xyz.par_chunks(256)).for_each(|(o, c)| {
-            for (o, &c) in o.chunks_exact_mut(SAMPLES).zip(c) {
-                o.copy_from_slice(up.answer_xyz(c).expect("finite colours").spectrum.values());
-            }
-        });
-    });
-    std::hint::black_box(&out);
-
     let table =
         tables::read(table_file.as_ref(), &Colorimeter::default(), &Expected::default()).expect("table");
     let lookup = table.into_method().lookup(RgbSpace::Srgb).expect("an sRGB table");
-    let mut values = vec![0f32; rgb.len()];
-    let lookup_s = best_of_three(|| {
+    let ns = time(rgb.len(), || {
+        let mut values = vec![0f32; rgb.len()];
         values.par_chunks_mut(4096).zip(rgb.par_chunks(4096)).for_each(|(o, c)| {
             for (o, c) in o.iter_mut().zip(c) {
                 *o = lookup.value(*c, 550.0);
             }
         });
+        std::hint::black_box(&values);
     });
-    std::hint::black_box(&values);
-    println!(
-        "{{\"threads\": {}, \"colours\": {}, \"prepare_s\": {prepare_s}, \"construct_ns_per_colour\": {}, \"lookups\": {}, \"lookup_ns_per_colour\": {}}}",
-        rayon::current_num_threads(),
-        xyz.len(),
-        construct_s * 1e9 / xyz.len() as f64,
-        rgb.len(),
-        lookup_s * 1e9 / rgb.len() as f64
-    );
+    (rgb.len(), ns)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let (n, ns) = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
+        [_, "construct", xyz] => construct(xyz),
+        [_, "lookup", rgb, table] => lookup(rgb, table),
+        _ => panic!("usage: batch_baseline construct XYZ_FILE | lookup RGB_FILE TABLE_FILE"),
+    };
+    println!("{{\"threads\": {}, \"colours\": {n}, \"ns_per_colour\": {ns}}}", rayon::current_num_threads());
 }

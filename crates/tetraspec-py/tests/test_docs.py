@@ -1,0 +1,23 @@
+"""The guide's Python examples (docs/python.md) run as they are written."""
+
+import os
+import re
+
+import pytest
+
+from conftest import REPO
+
+GUIDE = REPO / "docs" / "python.md"
+BLOCKS = re.findall(r"```python\n(.*?)```", GUIDE.read_text(), flags=re.S)
+
+
+def test_the_guide_has_examples():
+    assert len(BLOCKS) >= 6
+
+
+@pytest.mark.parametrize("k", range(len(BLOCKS)))
+def test_guide_example_runs(k, monkeypatch):
+    if "import colour" in BLOCKS[k]:
+        pytest.importorskip("colour")
+    monkeypatch.chdir(REPO)
+    exec(compile(BLOCKS[k], f"{GUIDE}:example {k + 1}", "exec"), {"__name__": "guide_example"})
