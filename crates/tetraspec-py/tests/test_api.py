@@ -244,3 +244,28 @@ def test_illuminant_and_observer_arrays():
     np.testing.assert_allclose(t.xyz(spectra, illuminant=(wl, values)), t.xyz(spectra, illuminant="D50"), atol=1e-12)
     assert d50.illuminant == "D50"
     np.testing.assert_allclose(t.xyz(np.ones(81), illuminant="D50"), d50.white, atol=1e-12)
+
+
+def test_the_gil_is_released_while_a_batch_runs(up):
+    import threading
+    import time
+
+    xyz = np.random.default_rng(9).uniform(0.05, 0.3, (60_000, 3))
+    span = {}
+
+    def work():
+        span["start"] = time.perf_counter()
+        up.from_xyz(xyz)
+        span["end"] = time.perf_counter()
+
+    t = threading.Thread(target=work)
+    ticks = []
+    t.start()
+    while t.is_alive():
+        ticks.append(time.perf_counter())
+    t.join()
+    during = [x for x in ticks if span["start"] <= x <= span["end"]]
+    length = span["end"] - span["start"]
+    # With the GIL held, this thread would stand still for the whole batch.
+    gaps = np.diff([span["start"], *during, span["end"]])
+    assert length > 0.05 and gaps.max() < 0.5 * length, (length, gaps.max())

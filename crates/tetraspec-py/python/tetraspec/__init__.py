@@ -305,6 +305,8 @@ class Upsampler:
             table = os.fspath(table)
         d = _options(illuminant, observer, base, dict(options, method=method, table=table))
         self._native = _native.NativeMethod(d)
+        self._names: Optional[tuple] = None
+        self._sources: Optional[tuple] = None
 
     @property
     def method(self) -> str:
@@ -327,14 +329,18 @@ class Upsampler:
         return np.array(self._native.white)
 
     @property
-    def base_names(self) -> list:
+    def base_names(self) -> Tuple[str, ...]:
         """The names of the base spectra, by the indices of :attr:`Info.blend_index`."""
-        return self._native.base_names()
+        if self._names is None:
+            self._names = tuple(self._native.base_names())
+        return self._names
 
     @property
-    def base_sources(self) -> list:
+    def base_sources(self) -> Tuple[str, ...]:
         """The source set of each base spectrum (``munsell``, ``tm30``, a file, ...)."""
-        return self._native.base_sources()
+        if self._sources is None:
+            self._sources = tuple(self._native.base_sources())
+        return self._sources
 
     def base_spectra(self) -> np.ndarray:
         """The base spectra, ``(n, 81)``, as the method blends them; empty for tables."""
