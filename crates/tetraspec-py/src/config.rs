@@ -138,10 +138,33 @@ pub fn illuminant(value: &Bound<'_, PyAny>) -> PyResult<Illuminant> {
         return illuminant_named(&name);
     }
     let named = Named::extract("illuminant", value)?;
-    match <[Spectrum; 1]>::try_from(named.spectra) {
-        Ok([s]) => Ok(Illuminant::custom(named.name, s)),
-        Err(v) => Err(value_error(format!("illuminant: expected one spectrum, got {}", v.len()))),
+    let s = match <[Spectrum; 1]>::try_from(named.spectra) {
+        Ok([s]) => s,
+        Err(v) => return Err(value_error(format!("illuminant: expected one spectrum, got {}", v.len()))),
+    };
+    // A built-in illuminant given as its spectrum (colour-science's D65, say) is that
+    // illuminant: only the shape counts, and the name ties RGB spaces to their white and
+    // tables to their illuminant. Any other spectrum is named so that it cannot pass for a
+    // built-in one, as the command line names an illuminant file's.
+    if let Some(builtin) = Illuminant::builtin_names().into_iter().find_map(|n| {
+        let b = Illuminant::named(n).ok()?;
+        same_shape(b.spd(), &s).then_some(b)
+    }) {
+        return Ok(builtin);
     }
+    Ok(Illuminant::custom(format!("spectrum:{}", named.name), s))
+}
+
+/// Whether two spectra are proportional, to rounding.
+fn same_shape(a: &Spectrum, b: &Spectrum) -> bool {
+    let (sa, sb): (f64, f64) = (a.values().iter().sum(), b.values().iter().sum());
+    if !(sa > 0.0 && sb > 0.0) {
+        return false;
+    }
+    a.values()
+        .iter()
+        .zip(b.values())
+        .all(|(x, y)| (x / sa - y / sb).abs() <= 1e-9 * (x / sa).abs().max(1e-3 / 81.0))
 }
 
 fn illuminant_named(name: &str) -> PyResult<Illuminant> {

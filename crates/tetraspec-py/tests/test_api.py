@@ -243,6 +243,11 @@ def test_illuminant_and_observer_arrays():
     wl, values = d50_spd[:, 0], d50_spd[:, col]
     np.testing.assert_allclose(t.xyz(spectra, illuminant=(wl, values)), t.xyz(spectra, illuminant="D50"), atol=1e-12)
     assert d50.illuminant == "D50"
+    # The built-in spectrum, scaled, is the built-in illuminant; any other is named apart.
+    assert tetraspec.Upsampler(illuminant=(wl, 3 * values)).illuminant == "D50"
+    other = values * np.linspace(0.9, 1.1, len(values))
+    assert tetraspec.Upsampler(illuminant=(wl, other)).illuminant == "spectrum:custom"
+    assert tetraspec.Upsampler(illuminant=(wl, other)).white[1] == pytest.approx(1.0, abs=1e-12)
     np.testing.assert_allclose(t.xyz(np.ones(81), illuminant="D50"), d50.white, atol=1e-12)
 
 

@@ -43,7 +43,9 @@ def test_xyz_matches_colour_integration_on_the_same_5nm_data():
 
 def test_colour_objects_go_in_and_come_out():
     up = tetraspec.Upsampler(illuminant=d65(), observer=cmfs())
-    assert up.observer == "cie1931"
+    assert (up.illuminant, up.observer) == ("D65", "cie1931")  # colour's tabulations are the built-in ones
+    a = colour.SDS_ILLUMINANTS["A"].copy().align(SHAPE)
+    assert tetraspec.Upsampler(illuminant=a).illuminant == "A"
     s = up.from_hex(["#c0392b", "#2980b9", "#27ae60"])
     msds = tetraspec.to_colour(s, labels=["red", "blue", "green"])
     assert isinstance(msds, colour.MultiSpectralDistributions) and list(msds.labels) == ["red", "blue", "green"]

@@ -270,7 +270,8 @@ class Upsampler:
             the table's kind.
         illuminant: a built-in name (see :data:`ILLUMINANTS`), a CSV file of one spectrum,
             81 values on :data:`WAVELENGTHS`, ``(wavelengths, values)``, or a colour
-            ``SpectralDistribution``.
+            ``SpectralDistribution``; a spectrum proportional to a built-in illuminant's
+            is that illuminant, any other is named ``spectrum:NAME``.
         observer: ``cie1931`` or ``cie1964``, or their colour-matching functions (a colour
             ``MultiSpectralDistributions`` such as ``colour.MSDS_CMFS[...]``).
         base: extra measured reflectances for the base set: a CSV path, an ``(n, 81)``
