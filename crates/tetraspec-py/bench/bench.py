@@ -56,8 +56,8 @@ def main():
         tmp = pathlib.Path(tmp)
         xyz.astype("<f8").tofile(tmp / "xyz.bin")
         rgb32.astype("<f4").tofile(tmp / "rgb.bin")
-        tetraspec.Table.bake().save(tmp / "grid.tstable")
-        table = tetraspec.Table.load(tmp / "grid.tstable")
+        tetraspec.Table.bake().save(tmp / "grid.tspec")
+        table = tetraspec.Table.load(tmp / "grid.tspec")
 
         def rust(*args):
             r = subprocess.run([str(baseline), *map(str, args)], check=True, capture_output=True, text=True,
@@ -75,7 +75,7 @@ def main():
             rs_construct.append(rust("construct", tmp / "xyz.bin")["ns_per_colour"])
         for _ in range(3):
             py_lookup.append(python(lambda: table.values(rgb32, 550.0)))
-            r = rust("lookup", tmp / "rgb.bin", tmp / "grid.tstable")
+            r = rust("lookup", tmp / "rgb.bin", tmp / "grid.tspec")
             rs_lookup.append(r["ns_per_colour"])
     runs = {"from_xyz": py_construct, "rust_batch": rs_construct, "table_values": py_lookup, "rust_lookup": rs_lookup}
     py_construct, rs_construct, py_lookup, rs_lookup = map(min, (py_construct, rs_construct, py_lookup, rs_lookup))

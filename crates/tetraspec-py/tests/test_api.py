@@ -86,7 +86,7 @@ def test_table_lookups_shapes_and_agreement(sigmoid_table):
 
 def test_table_save_load_round_trip(tmp_path):
     t = tetraspec.Table.bake("grid", resolution=4, illuminant="D50")
-    path = tmp_path / "g.tstable"
+    path = tmp_path / "g.tspec"
     t.save(path)
     back = tetraspec.Table.load(path)
     assert (back.kind, back.space, back.illuminant, back.observer, back.resolution) == ("grid", "srgb", "D50", "cie1931", 4)
@@ -189,11 +189,11 @@ def test_bad_options_are_refused():
 
 
 def test_bad_files_are_refused(tmp_path):
-    with pytest.raises(FileNotFoundError, match="missing.tstable"):
-        tetraspec.Table.load(tmp_path / "missing.tstable")
-    junk = tmp_path / "junk.tstable"
+    with pytest.raises(FileNotFoundError, match="missing.tspec"):
+        tetraspec.Table.load(tmp_path / "missing.tspec")
+    junk = tmp_path / "junk.tspec"
     junk.write_bytes(b"not a table at all")
-    with pytest.raises(ValueError, match="junk.tstable"):
+    with pytest.raises(ValueError, match="junk.tspec"):
         tetraspec.Table.load(junk)
     with pytest.raises(OSError):
         tetraspec.Upsampler(base=tmp_path / "nope.csv")
@@ -204,7 +204,7 @@ def test_bad_files_are_refused(tmp_path):
     with pytest.raises(ValueError, match="bad.csv:3"):
         tetraspec.read_spectra(bad)
     with pytest.raises(OSError):
-        tetraspec.Table.bake("tetra", resolution=2).save(tmp_path / "no" / "dir" / "t.tstable")
+        tetraspec.Table.bake("tetra", resolution=2).save(tmp_path / "no" / "dir" / "t.tspec")
 
 
 def test_bad_colorimetry_inputs_are_refused():

@@ -66,7 +66,7 @@ def test_from_xyz_equals_the_command_line(cli, up, tmp_path, method):
 def test_sigmoid_table_file_equals_the_command_line(cli, sigmoid_table, tmp_path):
     up = tetraspec.Upsampler()
     xyz = seeded_xyz(up, 200, seed=3)
-    path, table = tmp_path / "colours.csv", tmp_path / "sigmoid.tstable"
+    path, table = tmp_path / "colours.csv", tmp_path / "sigmoid.tspec"
     write_csv(path, ["X", "Y", "Z"], xyz)
     sigmoid_table.save(table)
     rows = cli_json(cli, "--input", path, "--table", table)
@@ -142,8 +142,8 @@ def test_extra_base_files_and_arrays_equal_the_command_line(cli, up, tmp_path):
 
 def test_baked_tables_equal_the_command_line_byte_for_byte(cli, tmp_path):
     for method, res in (("sigmoid", 8), ("tetra", 6), ("maxent", 4)):
-        theirs = tmp_path / f"{method}-cli.tstable"
-        ours = tmp_path / f"{method}-py.tstable"
+        theirs = tmp_path / f"{method}-cli.tspec"
+        ours = tmp_path / f"{method}-py.tspec"
         cli("bake", "--method", method, "--resolution", res, "--output", theirs)
         tetraspec.Table.bake(method, resolution=res).save(ours)
         assert theirs.read_bytes() == ours.read_bytes(), method
