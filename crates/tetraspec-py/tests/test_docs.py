@@ -1,4 +1,4 @@
-"""The guide's Python examples (docs/python.md) run as they are written."""
+"""The Python examples of the guide (docs/python.md) and of the README run as they are written."""
 
 import os
 import re
@@ -9,6 +9,8 @@ from conftest import REPO
 
 GUIDE = REPO / "docs" / "python.md"
 BLOCKS = re.findall(r"```python\n(.*?)```", GUIDE.read_text(), flags=re.S)
+README = REPO / "README.md"
+README_BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
 
 
 def test_the_guide_has_examples():
@@ -21,3 +23,13 @@ def test_guide_example_runs(k, monkeypatch):
         pytest.importorskip("colour")
     monkeypatch.chdir(REPO)
     exec(compile(BLOCKS[k], f"{GUIDE}:example {k + 1}", "exec"), {"__name__": "guide_example"})
+
+
+def test_the_readme_has_an_example():
+    assert len(README_BLOCKS) >= 1
+
+
+@pytest.mark.parametrize("k", range(len(README_BLOCKS)))
+def test_readme_example_runs(k, monkeypatch, capsys):
+    monkeypatch.chdir(REPO)
+    exec(compile(README_BLOCKS[k], f"{README}:example {k + 1}", "exec"), {"__name__": "readme_example"})
