@@ -16,23 +16,34 @@
 //! says how the spectra were made: `tetraspecMethod`, `tetraspecIlluminant`,
 //! `tetraspecObserver`, `tetraspecRgbSpace` and, for methods built from a base set,
 //! `tetraspecBaseFingerprint`. The input image is held in memory (16 bytes a pixel); the
-//! spectral output is produced and written strip by strip, in bounded memory.
+//! spectral output is produced and written strip by strip, in bounded memory, as `FLOAT` or
+//! (`--half`) `HALF` samples under the `--compression` asked for.
+//!
+//! One call converts one input (`-o FILE`) or many (`--output-dir DIR`, each written as
+//! `DIR/<stem>.exr`). Every output is checked before any work: two inputs writing the same
+//! output, an output that is an input, an existing output without `--force` are refused. A
+//! batch runs a few images at once (as many as worker threads, each converted in parallel
+//! inside), so memory stays that of a few decoded inputs; an input that fails is reported on
+//! its own line and the others are still written, each atomically.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
-use anyhow::{Result, anyhow};
+use anyhow::{Result, anyhow, bail};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use exr::prelude::Compression;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
+use tetraspec::color::RgbSpace;
 use tetraspec::input::Limits;
 use tetraspec::methods::{Method, RgbToSpectrum};
 use tetraspec::spectrum::{SAMPLES, wavelength};
 use tetraspec_render::texture::{RgbaImage, read_rgba};
 
-use crate::output::check_writable;
-use crate::spectral_exr::{self, Layout, Strip};
+use crate::output::{WriteFailure, check_writable};
+use crate::spectral_exr::{self, COMPRESSIONS, Encoding, Layout, Strip};
 
 /// The lowest wavelength `--wavelengths` accepts, nm.
 pub const MIN_NM: f64 = 360.0;
@@ -41,20 +52,42 @@ pub const MAX_NM: f64 = 830.0;
 /// The most bands `--wavelengths` may ask for.
 pub const MAX_BANDS: usize = 1000;
 
+/// The parser of `--compression`: the names of [`COMPRESSIONS`], OpenEXR's as aliases.
+fn compression_parser() -> impl TypedValueParser<Value = Compression> {
+    PossibleValuesParser::new(COMPRESSIONS.map(|(name, alias, _, what)| {
+        let value = PossibleValue::new(name).help(what);
+        if alias == name { value } else { value.alias(alias) }
+    }))
+    .try_map(|s| spectral_exr::parse_compression(&s))
+}
+
 /// Arguments of `tetraspec convert`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct Args {
-    /// The image to convert: PNG or JPEG (sRGB-encoded, 8 or 16 bit, grey or RGB, optional
-    /// alpha) or OpenEXR (linear R, G, B and optional A).
-    pub input: PathBuf,
-    /// The spectral OpenEXR file to write.
-    #[arg(short, long)]
-    pub output: PathBuf,
+    /// The images to convert: PNG or JPEG (sRGB-encoded, 8 or 16 bit, grey or RGB, optional
+    /// alpha) or OpenEXR (linear R, G, B and optional A). Several need --output-dir.
+    #[arg(required = true, value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    /// The spectral OpenEXR file to write, for one input.
+    #[arg(short, long, conflicts_with = "output_dir")]
+    pub output: Option<PathBuf>,
+    /// The existing folder to write each input's spectral OpenEXR into, named after the input
+    /// with the extension `.exr` (`photos/a.png` becomes `DIR/a.exr`); inputs are converted in
+    /// parallel.
+    #[arg(long, value_name = "DIR")]
+    pub output_dir: Option<PathBuf>,
     /// The wavelengths of the spectral channels, START:END:STEP in nm, within 360-830 nm and
     /// at most 1000 channels.
     #[arg(long, default_value = "380:780:5")]
     pub wavelengths: String,
-    /// Replace the output file if it exists.
+    /// Store every channel as a 16-bit float (HALF) instead of a 32-bit one (FLOAT): half the
+    /// size, a relative precision of 2^-11.
+    #[arg(long)]
+    pub half: bool,
+    /// The OpenEXR compression of the output.
+    #[arg(long, value_name = "NAME", default_value = spectral_exr::compression_name(spectral_exr::DEFAULT_COMPRESSION), value_parser = compression_parser())]
+    pub compression: Compression,
+    /// Replace the output files that exist.
     #[arg(long)]
     pub force: bool,
     /// RGB working space of the image's (linear) values.
@@ -68,26 +101,95 @@ pub struct Args {
     pub base: crate::common::BaseArgs,
 }
 
-/// `tetraspec convert`: checks the cheap arguments, builds the method, converts.
+/// One conversion: an input image and the file it becomes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Job {
+    /// The image to read.
+    pub input: PathBuf,
+    /// The spectral OpenEXR file to write.
+    pub output: PathBuf,
+}
+
+/// How every image of a call is converted.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// The band wavelengths, nm.
+    pub wavelengths_nm: Vec<f64>,
+    /// The working space the decoded RGB is taken in.
+    pub space: RgbSpace,
+    /// The sample type and compression of the outputs.
+    pub encoding: Encoding,
+    /// Whether existing outputs are replaced.
+    pub force: bool,
+}
+
+/// `tetraspec convert`: checks the cheap arguments and every output, builds the method,
+/// converts.
 pub fn run(args: Args) -> Result<()> {
     parse_wavelengths(&args.wavelengths)?;
-    check_writable(&args.output, args.force)?;
-    let mut inputs = [args.base.files(), args.viewing.files()].concat();
-    inputs.push(&args.input);
-    inputs.extend(args.method.table.as_deref());
-    crate::output::refuse_inputs(&args.output, &inputs)?;
-    let space: tetraspec::color::RgbSpace = args.space.parse()?;
+    plan_jobs(&args)?;
+    let space: RgbSpace = args.space.parse()?;
     let colorimeter = args.viewing.colorimeter()?;
     let method = args.method.build(&colorimeter, &args.base, space)?;
     let attributes = provenance_attributes(method.as_ref(), space);
     convert(&args, method, &attributes)
 }
 
+/// The conversions `args` asks for, checked before any work: an output per input (`-o` for
+/// one, `--output-dir` for any number), no two inputs writing the same output, no output
+/// replacing an input of the command, none replacing an existing file without `--force`.
+pub fn plan_jobs(args: &Args) -> Result<Vec<Job>> {
+    let jobs: Vec<Job> = match (&args.output, &args.output_dir) {
+        (Some(output), _) => {
+            if args.inputs.len() != 1 {
+                bail!(
+                    "--output {}: names one output file, but {} inputs were given; use --output-dir DIR to convert several",
+                    output.display(),
+                    args.inputs.len()
+                );
+            }
+            vec![Job { input: args.inputs[0].clone(), output: output.clone() }]
+        }
+        (None, Some(dir)) => {
+            if !dir.is_dir() {
+                bail!("--output-dir {}: not an existing folder", dir.display());
+            }
+            let mut jobs = Vec::with_capacity(args.inputs.len());
+            for input in &args.inputs {
+                let Some(stem) = input.file_stem().filter(|s| !s.is_empty()) else {
+                    bail!("{}: has no file name to name its output after", input.display());
+                };
+                let mut name = stem.to_os_string();
+                name.push(".exr");
+                jobs.push(Job { input: input.clone(), output: dir.join(name) });
+            }
+            jobs
+        }
+        (None, None) => bail!("no output: give --output FILE for one input, or --output-dir DIR"),
+    };
+    let mut seen: std::collections::HashMap<&Path, &Path> = std::collections::HashMap::new();
+    for job in &jobs {
+        if let Some(first) = seen.insert(&job.output, &job.input) {
+            bail!(
+                "{} and {} would both be written to {}; convert them in separate calls, or rename one",
+                first.display(),
+                job.input.display(),
+                job.output.display()
+            );
+        }
+    }
+    let mut inputs = [args.base.files(), args.viewing.files()].concat();
+    inputs.extend(args.inputs.iter().map(PathBuf::as_path));
+    inputs.extend(args.method.table.as_deref());
+    for job in &jobs {
+        check_writable(&job.output, args.force)?;
+        crate::output::refuse_inputs(&job.output, &inputs)?;
+    }
+    Ok(jobs)
+}
+
 /// The header attributes that say how the spectra of `method` were made.
-pub fn provenance_attributes(
-    method: &dyn Method,
-    space: tetraspec::color::RgbSpace,
-) -> Vec<(String, String)> {
+pub fn provenance_attributes(method: &dyn Method, space: RgbSpace) -> Vec<(String, String)> {
     let c = method.colorimeter();
     let mut attributes = vec![
         ("tetraspecMethod".to_string(), method.kind().name().to_string()),
@@ -105,61 +207,141 @@ pub fn provenance_attributes(
 /// table's cube or mapped onto the base's hull before their spectra were made.
 pub const MAPPED_ATTRIBUTE: &str = "tetraspecMappedPixels";
 
-/// Converts `args.input` to a spectral EXR at `args.output` with `method`'s lookups in linear
-/// RGB of `--space`, writing `attributes` into the header.
-fn convert(args: &Args, method: std::sync::Arc<dyn Method>, attributes: &[(String, String)]) -> Result<()> {
-    let wavelengths_nm = parse_wavelengths(&args.wavelengths)?;
-    check_writable(&args.output, args.force)?;
-    let space: tetraspec::color::RgbSpace = args.space.parse()?;
-    let input = read_input(&args.input)?;
-    method.prepare(input.pixels.len());
+/// Longest error line of one input's failure in a batch.
+const MAX_MESSAGE: usize = 2000;
+
+/// Converts the inputs of `args` with `method`'s lookups in linear RGB of `--space`, writing
+/// `attributes` into each header. One input's error is returned as it is; in a batch, each
+/// failing input is reported on its own line as it fails, the others are still converted,
+/// and the error returned names the failed inputs (a bad input if any input was bad, a
+/// [`WriteFailure`] if only outputs failed).
+fn convert(args: &Args, method: Arc<dyn Method>, attributes: &[(String, String)]) -> Result<()> {
+    let settings = Settings {
+        wavelengths_nm: parse_wavelengths(&args.wavelengths)?,
+        space: args.space.parse()?,
+        encoding: Encoding { half: args.half, compression: args.compression },
+        force: args.force,
+    };
+    let jobs = plan_jobs(args)?;
     let table = method.kind().is_table();
-    let lookup = method.lookup(space)?;
-    let method = lookup.as_ref();
+    let lookup = Arc::clone(&method).lookup(settings.space)?;
+    let bar = if std::io::stderr().is_terminal() { ProgressBar::new(0) } else { ProgressBar::hidden() };
+    let template = match jobs.len() {
+        1 => "{spinner} converting {pos}/{len} lines [{bar:40}] {eta}",
+        _ => "{spinner} converting {msg}, {pos}/{len} lines [{bar:40}] {eta}",
+    };
+    bar.set_style(ProgressStyle::with_template(template).expect("valid template").progress_chars("=> "));
+    let one = |job: &Job| -> Result<()> {
+        let input = read_input(&job.input)?;
+        method.prepare(input.pixels.len());
+        bar.inc_length(input.height as u64);
+        let mapped = convert_image(&input, &job.output, lookup.as_ref(), &settings, attributes, |lines| {
+            bar.inc(lines as u64)
+        })?;
+        if mapped > 0 {
+            let how = if table { "clamped to the table's cube" } else { "mapped onto the base's hull" };
+            let which = if jobs.len() == 1 { String::new() } else { format!("{}: ", job.input.display()) };
+            bar.suspend(|| {
+                eprintln!(
+                    "tetraspec: note: {which}{mapped} of {} pixels have colours no reflectance has (outside the unit cube of {}); \
+                     their spectra are of the colours {how} ({MAPPED_ATTRIBUTE} in the header)",
+                    input.pixels.len(),
+                    settings.space
+                )
+            });
+        }
+        Ok(())
+    };
+    if let [job] = &jobs[..] {
+        let result = one(job);
+        bar.finish_and_clear();
+        return result;
+    }
+
+    // A few images at a time, each converted in parallel inside: memory stays that of a few
+    // decoded inputs and their strip buffers, however many inputs there are.
+    let workers = rayon::current_num_threads().clamp(1, jobs.len());
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let failures: Mutex<Vec<(usize, bool)>> = Mutex::new(Vec::new());
+    bar.set_message(format!("0/{} images", jobs.len()));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(job) = jobs.get(i) else { break };
+                    if let Err(e) = one(job) {
+                        let message = format!("{e:#}").replace(['\r', '\n'], " ");
+                        let message = tetraspec::input::abbreviate(&message, MAX_MESSAGE);
+                        bar.suspend(|| eprintln!("tetraspec: error: {message}"));
+                        let write_failure = e.downcast_ref::<WriteFailure>().is_some();
+                        failures
+                            .lock()
+                            .unwrap_or_else(std::sync::PoisonError::into_inner)
+                            .push((i, write_failure));
+                    }
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    bar.set_message(format!("{n}/{} images", jobs.len()));
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let mut failures = failures.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if failures.is_empty() {
+        return Ok(());
+    }
+    failures.sort_unstable();
+    let names: Vec<String> = failures.iter().map(|&(i, _)| jobs[i].input.display().to_string()).collect();
+    let message = format!(
+        "{} of {} inputs not converted ({}); the other outputs are written",
+        failures.len(),
+        jobs.len(),
+        names.join(", ")
+    );
+    if failures.iter().all(|&(_, write_failure)| write_failure) {
+        Err(WriteFailure(message).into())
+    } else {
+        Err(anyhow!(message))
+    }
+}
+
+/// Converts `input` to a spectral EXR at `output` with `lookup`, strip by strip, writing
+/// `attributes` into the header and telling `progress` how many lines each finished strip
+/// held; returns how many pixels had colours no reflectance has.
+pub fn convert_image(
+    input: &InputImage,
+    output: &Path,
+    lookup: &dyn RgbToSpectrum,
+    settings: &Settings,
+    attributes: &[(String, String)],
+    progress: impl FnMut(usize),
+) -> Result<u32> {
     let mapped = Arc::new(AtomicU32::new(0));
     let layout = Layout {
         width: input.width,
         height: input.height,
-        wavelengths_nm,
+        wavelengths_nm: settings.wavelengths_nm.clone(),
         alpha: input.alpha,
-        rgb_space: Some(space),
+        rgb_space: Some(settings.space),
         emissive: false,
         attributes: attributes.to_vec(),
         counts: vec![(MAPPED_ATTRIBUTE.to_string(), Arc::clone(&mapped))],
     };
-    let bar = if std::io::stderr().is_terminal() {
-        ProgressBar::new(input.height as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} converting {pos}/{len} lines [{bar:40}] {eta}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    let result = spectral_exr::write_file(
-        &args.output,
-        args.force,
+    spectral_exr::write_file_encoded(
+        output,
+        settings.force,
         &layout,
+        settings.encoding,
         |strip| {
-            let n = fill_strip(&input, &layout, method, strip);
+            let n = fill_strip(input, &layout, lookup, strip);
             mapped.fetch_add(n, Ordering::Relaxed);
             Ok(())
         },
-        |lines| bar.inc(lines as u64),
-    );
-    bar.finish_and_clear();
-    result?;
-    let n = mapped.load(Ordering::Relaxed);
-    if n > 0 {
-        let how = if table { "clamped to the table's cube" } else { "mapped onto the base's hull" };
-        eprintln!(
-            "tetraspec: note: {n} of {} pixels have colours no reflectance has (outside the unit cube of {space}); \
-             their spectra are of the colours {how} ({MAPPED_ATTRIBUTE} in the header)",
-            input.pixels.len()
-        );
-    }
-    Ok(())
+        progress,
+    )?;
+    Ok(mapped.load(Ordering::Relaxed))
 }
 
 /// The reflectances, RGB and alpha of one strip, in parallel over its pixels; returns how many

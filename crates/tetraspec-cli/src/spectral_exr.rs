@@ -27,8 +27,11 @@
 //!   re-rendering of the spectra), tagged with the standard OpenEXR `chromaticities` attribute
 //!   of the working space, and `A` (straight, not premultiplied) when the input had alpha.
 //!
-//! Files also carry `software` = `tetraspec <version>`. Compression is ZIP, lossless: 16 scan
-//! lines per block while such a block stays under 2 MiB of samples, single lines otherwise.
+//! Files also carry `software` = `tetraspec <version>`. Samples are `FLOAT`, or `HALF` when
+//! the [`Encoding`] asks; the compression is any the `exr` crate writes ([`COMPRESSIONS`]),
+//! ZIP by default: lossless, 16 scan lines per block while such a block stays under 8 MiB of
+//! samples, single lines otherwise. ZIP blocks are compressed here, as OpenEXR's ZIP
+//! compressor does but at a fast deflate level (`zip_chunk`); the others by the `exr` crate.
 //!
 //! # Bounded memory
 //!
@@ -40,8 +43,9 @@
 //! larger): the caller fills one strip, the strip's blocks are laid out and compressed in
 //! parallel, written in order, and the strip buffer is reused for the next. Peak memory is
 //! about twice the strip budget (the strip's samples, and its compressed blocks until they are
-//! written) plus one uncompressed block per worker thread (at most 2 MiB each unless a single
-//! scan line is larger), whatever the image's height; plus the caller's input image.
+//! written) plus a few copies of one uncompressed block per worker thread (a ZIP block at most
+//! 8 MiB unless a single scan line is larger; a block of the other compressions is 32 lines at
+//! most), whatever the image's height; plus the caller's input image.
 //!
 //! [`read`] loads a whole spectral image into memory; it is for tests, inspection and small
 //! images.
@@ -54,12 +58,13 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use anyhow::{Result, anyhow, bail};
 use exr::block::BlockIndex;
 use exr::block::UncompressedBlock;
+use exr::block::chunk::{Chunk, CompressedBlock, CompressedScanLineBlock};
 use exr::block::writer::ChunksWriter;
 use exr::math::Vec2;
 use exr::meta::BlockDescription;
 use exr::meta::attribute::{AttributeValue, ChannelDescription, Chromaticities, LineOrder, SampleType, Text};
 use exr::meta::header::Header;
-use exr::prelude::{Compression, FlatSamples, ReadChannels, ReadLayers, SmallVec};
+use exr::prelude::{Compression, FlatSamples, ReadChannels, ReadLayers, SmallVec, f16};
 use rayon::prelude::*;
 use tetraspec::color::RgbSpace;
 
@@ -72,7 +77,7 @@ pub const LAYOUT_VERSION: &str = "1.0";
 /// The most bytes of samples one strip holds (unless a single block is larger).
 pub const STRIP_BUDGET_BYTES: usize = 32 << 20;
 /// Blocks of 16 scan lines are used while one stays under this many bytes of samples.
-const BLOCK_BUDGET_BYTES: usize = 2 << 20;
+const BLOCK_BUDGET_BYTES: usize = 8 << 20;
 
 /// The name of the reflective channel at `wavelength_nm`: `T.550,000000nm` for 550 nm.
 pub fn reflective_channel_name(wavelength_nm: f64) -> String {
@@ -241,6 +246,64 @@ pub struct Strip<'a> {
     pub values: &'a mut [f32],
 }
 
+/// How the samples of a spectral image are stored: their type and the file's compression.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Encoding {
+    /// 16-bit floats (`HALF`) instead of 32-bit (`FLOAT`) for every channel.
+    pub half: bool,
+    /// The OpenEXR compression of the blocks.
+    pub compression: Compression,
+}
+
+impl Encoding {
+    /// Bytes of one stored sample.
+    pub fn sample_bytes(self) -> usize {
+        if self.half { 2 } else { 4 }
+    }
+}
+
+impl Default for Encoding {
+    fn default() -> Self {
+        Encoding { half: false, compression: DEFAULT_COMPRESSION }
+    }
+}
+
+/// The compression written unless another is asked for: lossless, and the fastest to write
+/// and read of those that make spectral textures smaller.
+pub const DEFAULT_COMPRESSION: Compression = Compression::ZIP16;
+
+/// The compressions that can be written, by the names `--compression` takes (OpenEXR's own
+/// names as aliases), with what each keeps.
+pub const COMPRESSIONS: [(&str, &str, Compression, &str); 8] = [
+    ("none", "none", Compression::Uncompressed, "uncompressed, 1 line a block"),
+    ("rle", "rle", Compression::RLE, "run-length, lossless, 1 line a block"),
+    ("zip1", "zips", Compression::ZIP1, "deflate, lossless, 1 line a block"),
+    ("zip16", "zip", Compression::ZIP16, "deflate, lossless, 16 lines a block"),
+    ("piz", "piz", Compression::PIZ, "wavelet and Huffman, lossless, 32 lines a block"),
+    ("pxr24", "pxr24", Compression::PXR24, "lossless for half; float rounded to 24 bits; 16 lines a block"),
+    (
+        "b44",
+        "b44",
+        Compression::B44,
+        "lossy for half (4x4 blocks); float left uncompressed; 32 lines a block",
+    ),
+    ("b44a", "b44a", Compression::B44A, "b44, flat 4x4 blocks smaller; 32 lines a block"),
+];
+
+/// The `--compression` name of `compression`.
+pub fn compression_name(compression: Compression) -> &'static str {
+    COMPRESSIONS.iter().find(|c| c.2 == compression).map_or("other", |c| c.0)
+}
+
+/// The compression named `name` (a `--compression` name or its OpenEXR alias).
+pub fn parse_compression(name: &str) -> Result<Compression> {
+    let lower = name.to_ascii_lowercase();
+    COMPRESSIONS.iter().find(|c| c.0 == lower || c.1 == lower).map(|c| c.2).ok_or_else(|| {
+        let names: Vec<&str> = COMPRESSIONS.iter().map(|c| c.0).collect();
+        anyhow!("--compression '{name}': unknown compression (expected one of {})", names.join(", "))
+    })
+}
+
 /// Where each channel of the (name-sorted) channel list takes its value within a pixel.
 fn channel_plan(layout: &Layout) -> Vec<(String, usize)> {
     let n = layout.wavelengths_nm.len();
@@ -255,14 +318,19 @@ fn channel_plan(layout: &Layout) -> Vec<(String, usize)> {
     plan
 }
 
-fn header(layout: &Layout, plan: &[(String, usize)]) -> (Header, usize) {
+fn header(layout: &Layout, plan: &[(String, usize)], encoding: Encoding) -> (Header, usize) {
+    let sample_type = if encoding.half { SampleType::F16 } else { SampleType::F32 };
     let channels: SmallVec<[ChannelDescription; 5]> = plan
         .iter()
-        .map(|(name, _)| ChannelDescription::new(Text::from(name.as_str()), SampleType::F32, true))
+        .map(|(name, _)| ChannelDescription::new(Text::from(name.as_str()), sample_type, true))
         .collect();
-    let line_bytes = layout.width * plan.len() * 4;
-    let (compression, block_lines) =
-        if 16 * line_bytes <= BLOCK_BUDGET_BYTES { (Compression::ZIP16, 16) } else { (Compression::ZIP1, 1) };
+    let line_bytes = layout.width * plan.len() * encoding.sample_bytes();
+    // Very wide images get single-line blocks, so that a block stays small in memory.
+    let compression = match encoding.compression {
+        Compression::ZIP16 if 16 * line_bytes > BLOCK_BUDGET_BYTES => Compression::ZIP1,
+        c => c,
+    };
+    let block_lines = compression.scan_lines_per_block();
     let mut header = Header::new(Text::from(""), (layout.width, layout.height), channels).with_encoding(
         compression,
         BlockDescription::ScanLines,
@@ -305,12 +373,13 @@ fn header(layout: &Layout, plan: &[(String, usize)]) -> (Header, usize) {
 pub fn write<W: Write + Seek>(
     out: W,
     layout: &Layout,
+    encoding: Encoding,
     mut fill: impl FnMut(Strip<'_>) -> Result<()>,
     mut progress: impl FnMut(usize),
 ) -> Result<()> {
     layout.check()?;
     let plan = channel_plan(layout);
-    let (header, block_lines) = header(layout, &plan);
+    let (header, block_lines) = header(layout, &plan, encoding);
     let stride = layout.values_per_pixel();
     let width = layout.width;
     let block_bytes = block_lines * width * stride * 4;
@@ -337,8 +406,16 @@ pub fn write<W: Write + Seek>(
                 .par_iter()
                 .map(|&(_, index)| {
                     let start = (index.pixel_position.y() - first_line) * width;
-                    let data = block_bytes_of(&values[start * stride..], index, &plan, stride);
-                    UncompressedBlock { index, data }.compress_to_chunk(&meta.headers)
+                    let values = &values[start * stride..];
+                    match meta.headers[0].compression {
+                        Compression::ZIP1 | Compression::ZIP16 => {
+                            Ok(zip_chunk(values, index, &plan, stride, encoding.half))
+                        }
+                        _ => {
+                            let data = block_bytes_of(values, index, &plan, stride, encoding.half, false);
+                            UncompressedBlock { index, data }.compress_to_chunk(&meta.headers)
+                        }
+                    }
                 })
                 .collect();
             for (&(index_in_header, _), chunk) in strip_blocks.iter().zip(chunks) {
@@ -362,29 +439,106 @@ fn single_part(header: Header) -> exr::meta::Headers {
 }
 
 /// The uncompressed bytes of a block: for each scan line, for each channel in list order, the
-/// line's samples, native-endian (what `exr::block::UncompressedBlock` expects).
-fn block_bytes_of(pixels: &[f32], index: BlockIndex, plan: &[(String, usize)], stride: usize) -> Vec<u8> {
+/// line's samples, as 16-bit floats if `half`, little-endian if `little_endian` and otherwise
+/// native-endian (what `exr::block::UncompressedBlock` expects).
+fn block_bytes_of(
+    pixels: &[f32],
+    index: BlockIndex,
+    plan: &[(String, usize)],
+    stride: usize,
+    half: bool,
+    little_endian: bool,
+) -> Vec<u8> {
     let (w, h) = (index.pixel_size.x(), index.pixel_size.y());
-    let mut data = Vec::with_capacity(w * h * plan.len() * 4);
+    let size = if half { 2 } else { 4 };
+    // Allocated whole and filled in place: one pass over the samples, no growing.
+    let mut data = vec![0_u8; w * h * plan.len() * size];
+    let mut lines = data.chunks_exact_mut(w * size);
     for line in 0..h {
         let row = &pixels[line * w * stride..(line + 1) * w * stride];
         for &(_, offset) in plan {
-            for pixel in row.chunks_exact(stride) {
-                data.extend_from_slice(&pixel[offset].to_ne_bytes());
+            let out = lines.next().expect("one line of samples per channel and scan line");
+            let samples = row.chunks_exact(stride).map(|pixel| pixel[offset]);
+            match (half, little_endian) {
+                (true, true) => put(out, samples.map(|v| f16::from_f32(v).to_le_bytes())),
+                (true, false) => put(out, samples.map(|v| f16::from_f32(v).to_ne_bytes())),
+                (false, true) => put(out, samples.map(f32::to_le_bytes)),
+                (false, false) => put(out, samples.map(f32::to_ne_bytes)),
             }
         }
     }
     data
 }
 
+/// Writes the byte arrays of `samples` one after the other into `out`.
+fn put<const N: usize>(out: &mut [u8], samples: impl Iterator<Item = [u8; N]>) {
+    for (o, bytes) in out.chunks_exact_mut(N).zip(samples) {
+        o.copy_from_slice(&bytes);
+    }
+}
+
+/// The deflate level of ZIP blocks: the fast end, since spectral samples (floats whose low
+/// mantissa bytes are noise) gain little from harder searching while it costs several times the
+/// time.
+const ZIP_LEVEL: u8 = 1;
+
+/// A ZIP (or ZIPS) block compressed as OpenEXR's ZIP compressor does (the bytes split into even
+/// and odd halves, each byte replaced by its difference to the previous one plus 128, zlib),
+/// but at [`ZIP_LEVEL`]: the `exr` crate's fixed, slower level made compression nine tenths of
+/// a conversion's time. Stored raw when deflating does not make it smaller, as the format
+/// allows.
+fn zip_chunk(
+    pixels: &[f32],
+    index: BlockIndex,
+    plan: &[(String, usize)],
+    stride: usize,
+    half: bool,
+) -> Chunk {
+    let raw = block_bytes_of(pixels, index, plan, stride, half, true);
+    let mut packed = vec![0_u8; raw.len()];
+    let (evens, odds) = packed.split_at_mut(raw.len().div_ceil(2));
+    for (i, pair) in raw.chunks(2).enumerate() {
+        evens[i] = pair[0];
+        if let Some(&b) = pair.get(1) {
+            odds[i] = b;
+        }
+    }
+    for i in (1..packed.len()).rev() {
+        packed[i] = packed[i].wrapping_sub(packed[i - 1]).wrapping_add(128);
+    }
+    let compressed = miniz_oxide::deflate::compress_to_vec_zlib(&packed, ZIP_LEVEL);
+    let compressed_pixels_le = if compressed.len() < raw.len() { compressed } else { raw };
+    let y_coordinate = i32::try_from(index.pixel_position.y()).expect("the layout checked the height");
+    Chunk {
+        layer_index: index.layer,
+        compressed_block: CompressedBlock::ScanLine(CompressedScanLineBlock {
+            y_coordinate,
+            compressed_pixels_le,
+        }),
+    }
+}
+
 /// Writes a spectral EXR at `path` as [`write`] does, whole or not at all: into a temporary
 /// file in the same folder, renamed into place when complete. Refuses to replace an existing
 /// file unless `force`. Failures to write are [`WriteFailure`]s (exit code 1); an error from
-/// `fill` is returned as it is; either way no file is left behind.
+/// `fill` is returned as it is; either way no file is left behind. Samples are `FLOAT`, with
+/// the [`DEFAULT_COMPRESSION`].
 pub fn write_file(
     path: &Path,
     force: bool,
     layout: &Layout,
+    fill: impl FnMut(Strip<'_>) -> Result<()>,
+    progress: impl FnMut(usize),
+) -> Result<()> {
+    write_file_encoded(path, force, layout, Encoding::default(), fill, progress)
+}
+
+/// [`write_file`] with the samples stored as `encoding` says.
+pub fn write_file_encoded(
+    path: &Path,
+    force: bool,
+    layout: &Layout,
+    encoding: Encoding,
     fill: impl FnMut(Strip<'_>) -> Result<()>,
     progress: impl FnMut(usize),
 ) -> Result<()> {
@@ -393,7 +547,7 @@ pub fn write_file(
     let mut fill = fill;
     write_file_atomically(path, force, |out| {
         let noting_fill = |strip: Strip<'_>| fill(strip).inspect_err(|_| fill_failed = true);
-        write(&mut *out, layout, noting_fill, progress)
+        write(&mut *out, layout, encoding, noting_fill, progress)
             .and_then(|()| write_counts(out, &layout.counts))
             .map_err(|e| {
                 // A failure to produce the pixels is the caller's; anything else is the output's.
@@ -664,21 +818,120 @@ mod tests {
 
     #[test]
     fn round_trips_wide_images_in_single_line_blocks_over_several_strips() {
-        // 6 values a pixel, 24 bytes: 16 lines of 5462 pixels exceed the 2 MiB block budget, so
-        // blocks are single lines, and 300 lines of 5462 px exceed the 32 MiB strip budget.
-        let l = layout(5462, 300, false);
+        // 6 values a pixel, 24 bytes: 16 lines of 21846 pixels exceed the 8 MiB block budget,
+        // so blocks are single lines, and 100 lines of 21846 px exceed the 32 MiB strip budget.
+        let l = layout(21846, 100, false);
         let plan = channel_plan(&l);
-        let (h, block_lines) = header(&l, &plan);
+        let (h, block_lines) = header(&l, &plan, Encoding::default());
         assert_eq!(block_lines, 1);
         assert_eq!(h.compression, Compression::ZIP1);
+        let (narrower, _) = header(&layout(21845, 100, false), &plan, Encoding::default());
+        assert_eq!(narrower.compression, Compression::ZIP16);
         let mut strips = 0;
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("wide.exr");
         write_file(&path, false, &l, fill_pattern(&l), |_| strips += 1).unwrap();
         assert!(strips >= 2, "{strips} strips");
         let img = read(&path).unwrap();
-        assert_eq!(img.pixel(5461, 299)[2], pattern(5461, 299, 2));
-        assert_eq!(img.pixel(17, 150)[0], pattern(17, 150, 0));
+        assert_eq!(img.pixel(21845, 99)[2], pattern(21845, 99, 2));
+        assert_eq!(img.pixel(17, 50)[0], pattern(17, 50, 0));
+    }
+
+    /// Writes `layout` filled by `value` with `encoding`, reads it back and returns the largest
+    /// error relative to max(|value|, 1) over every channel, and the file's channel sample types.
+    fn encoded_round_trip(
+        layout: &Layout,
+        encoding: Encoding,
+        value: &dyn Fn(usize, usize, usize) -> f32,
+    ) -> (f32, Vec<SampleType>) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.exr");
+        let stride = layout.values_per_pixel();
+        let fill = |s: Strip<'_>| {
+            for (i, px) in s.values.chunks_exact_mut(stride).enumerate() {
+                let (x, y) = (i % s.width, s.first_line + i / s.width);
+                for (k, v) in px.iter_mut().enumerate() {
+                    *v = value(x, y, k);
+                }
+            }
+            Ok(())
+        };
+        write_file_encoded(&path, false, layout, encoding, fill, |_| {}).unwrap();
+        let meta = exr::meta::MetaData::read_from_file(&path, false).unwrap();
+        let header = &meta.headers[0];
+        let expected = match encoding.compression {
+            Compression::ZIP16
+                if 16 * layout.width * stride * encoding.sample_bytes() > BLOCK_BUDGET_BYTES =>
+            {
+                Compression::ZIP1
+            }
+            c => c,
+        };
+        assert_eq!(header.compression, expected);
+        let types = header.channels.list.iter().map(|c| c.sample_type).collect();
+        let img = read(&path).unwrap();
+        let mut worst = 0.0_f32;
+        for y in 0..layout.height {
+            for x in 0..layout.width {
+                let p = y * layout.width + x;
+                let rgb = img.rgb.as_ref().unwrap()[p];
+                let mut got: Vec<f32> = img.pixel(x, y).to_vec();
+                got.extend(rgb);
+                got.extend(img.alpha.as_ref().map(|a| a[p]));
+                assert_eq!(got.len(), stride);
+                for (k, g) in got.iter().enumerate() {
+                    let want = value(x, y, k);
+                    worst = worst.max((g - want).abs() / want.abs().max(1.0));
+                }
+            }
+        }
+        (worst, types)
+    }
+
+    #[test]
+    fn every_compression_round_trips_float_and_half_samples() {
+        let l = layout(37, 45, true);
+        // Smooth values (what compresses) and noise (what does not: stored raw).
+        let smooth = |x: usize, y: usize, k: usize| pattern(x, y, k) / 4.0;
+        let noise = |x: usize, y: usize, k: usize| {
+            let h = (x as u64 * 7919 + y as u64 * 104_729 + k as u64 * 1_299_709)
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            (h >> 40) as f32 / (1_u64 << 24) as f32
+        };
+        for (name, _, compression, _) in COMPRESSIONS {
+            for half in [false, true] {
+                for (what, value) in
+                    [("smooth", &smooth as &dyn Fn(usize, usize, usize) -> f32), ("noise", &noise)]
+                {
+                    let encoding = Encoding { half, compression };
+                    let (worst, types) = encoded_round_trip(&l, encoding, value);
+                    let want_type = if half { SampleType::F16 } else { SampleType::F32 };
+                    assert!(types.iter().all(|&t| t == want_type), "{name} half {half}: {types:?}");
+                    // Exact unless the samples are half or the compression is lossy for them.
+                    let bound = match (name, half) {
+                        ("b44" | "b44a", true) => 0.05,
+                        ("pxr24", false) => 2.0_f32.powi(-15),
+                        (_, true) => 2.0_f32.powi(-11),
+                        (_, false) => 0.0,
+                    };
+                    assert!(worst <= bound, "{name} half {half} {what}: relative error {worst} > {bound}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn compressions_parse_by_name_and_alias_and_unknown_ones_say_so() {
+        assert_eq!(parse_compression("zip16").unwrap(), Compression::ZIP16);
+        assert_eq!(parse_compression("zip").unwrap(), Compression::ZIP16);
+        assert_eq!(parse_compression("ZIPS").unwrap(), Compression::ZIP1);
+        assert_eq!(parse_compression("none").unwrap(), Compression::Uncompressed);
+        for (name, _, c, _) in COMPRESSIONS {
+            assert_eq!(compression_name(c), name);
+        }
+        let e = format!("{:#}", parse_compression("dwaa").unwrap_err());
+        assert!(e.contains("dwaa") && e.contains("piz"), "{e}");
+        assert_eq!(compression_name(DEFAULT_COMPRESSION), "zip16");
     }
 
     #[test]
