@@ -57,6 +57,22 @@ enum What {
         #[command(flatten)]
         maxent: crate::method::MaxentArgs,
     },
+    /// Converting an image to a spectral OpenEXR as `convert` does (lookups, encoding, writing
+    /// a file in a temporary folder, 81 bands), then reading it back: texels per second and
+    /// bytes per texel for each method (the default float ZIP layout) and, with the grid, for
+    /// float and half samples under every compression, all in the same run on every
+    /// worker thread. The test image is half smooth gradient, half noise.
+    Convert {
+        /// Side of the square test image of the table methods (grid, sigmoid) and the layouts.
+        #[arg(long, default_value_t = 512, value_parser = crate::common::count_in(16..=4096))]
+        size: usize,
+        /// Side of the smaller square image of the direct methods (tetra, maxent).
+        #[arg(long, default_value_t = 128, value_parser = crate::common::count_in(16..=4096))]
+        direct_size: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -64,6 +80,7 @@ pub fn run(args: Args) -> Result<()> {
         What::Construct { queries, json, maxent } => construct(queries, json, maxent.options()?),
         What::Lookup { queries, json } => lookup(queries, json),
         What::Render { spp, scene, json } => render(&scene, spp, json),
+        What::Convert { size, direct_size, json } => convert(size, direct_size, json),
     }
 }
 
@@ -312,6 +329,166 @@ fn render(path: &std::path::Path, spp: u32, as_json: bool) -> Result<()> {
             one / MITSUBA_LLVM_AD_SPECTRAL,
             one / MITSUBA_SCALAR_SPECTRAL
         );
+    }
+    Ok(())
+}
+
+/// A `size` x `size` test image of linear sRGB: the upper half a smooth gradient over the cube,
+/// the lower half uniform noise (what compresses well and what does not).
+fn test_image(size: usize) -> tetraspec_render::texture::RgbaImage {
+    let mut rng = tetraspec::random::SplitMix64::new(5);
+    let last = (size - 1).max(1) as f32;
+    let pixels = (0..size * size)
+        .map(|i| {
+            let (x, y) = ((i % size) as f32 / last, (i / size) as f32 / last);
+            if i / size < size / 2 {
+                [x, (2.0 * y).min(1.0), 0.5 * (x + y), 1.0]
+            } else {
+                let mut v = || rng.next_f64() as f32;
+                [v(), v(), v(), 1.0]
+            }
+        })
+        .collect();
+    tetraspec_render::texture::RgbaImage { width: size, height: size, alpha: false, pixels }
+}
+
+/// One row of `bench convert`: a method and a layout, timed.
+struct ConvertRun {
+    method: &'static str,
+    half: bool,
+    compression: exr::prelude::Compression,
+    texels: usize,
+    write_s: f64,
+    read_s: f64,
+    bytes: u64,
+}
+
+fn convert(size: usize, direct_size: usize, as_json: bool) -> Result<()> {
+    use crate::convert::{Settings, convert_image, provenance_attributes};
+    use crate::spectral_exr::{Encoding, compression_name};
+    use exr::prelude::Compression;
+    use tetraspec::methods::{MethodKind, Recipe};
+
+    let dir = tempfile::tempdir()?;
+    let up = std::sync::Arc::new(Upsampler::default_d65());
+    let big = test_image(size);
+    let small = test_image(direct_size);
+    let settings = |half, compression| Settings {
+        wavelengths_nm: crate::convert::parse_wavelengths("380:780:5").expect("the default grid"),
+        space: RgbSpace::Srgb,
+        encoding: Encoding { half, compression },
+        force: true,
+    };
+    // Best of two conversions (the first also warms the caches), then the file read back
+    // whole by the exr crate, best of two.
+    let time = |method: &std::sync::Arc<dyn Method>,
+                image: &tetraspec_render::texture::RgbaImage,
+                half,
+                compression| {
+        let path = dir.path().join("bench.exr");
+        let lookup = std::sync::Arc::clone(method).lookup(RgbSpace::Srgb)?;
+        let attributes = provenance_attributes(method.as_ref(), RgbSpace::Srgb);
+        let settings = settings(half, compression);
+        method.prepare(image.pixels.len());
+        let mut write_s = f64::INFINITY;
+        for _ in 0..2 {
+            let start = Instant::now();
+            convert_image(image, &path, lookup.as_ref(), &settings, &attributes, |_| {})?;
+            write_s = write_s.min(start.elapsed().as_secs_f64());
+        }
+        let bytes = std::fs::metadata(&path)?.len();
+        let mut read_s = f64::INFINITY;
+        for _ in 0..2 {
+            use exr::prelude::{ReadChannels, ReadLayers};
+            let start = Instant::now();
+            let read = exr::prelude::read()
+                .no_deep_data()
+                .largest_resolution_level()
+                .all_channels()
+                .first_valid_layer()
+                .all_attributes()
+                .from_file(&path)?;
+            black_box(read);
+            read_s = read_s.min(start.elapsed().as_secs_f64());
+        }
+        anyhow::Ok((write_s, read_s, bytes))
+    };
+    let mut runs = Vec::new();
+    let mut builds = Vec::new();
+    for kind in [MethodKind::Tetra, MethodKind::Maxent, MethodKind::Grid, MethodKind::Sigmoid] {
+        let start = Instant::now();
+        let recipe = Recipe::new(kind);
+        let upsampler = std::sync::Arc::clone(&up);
+        let method = recipe.build(up.colorimeter(), move || Ok(upsampler))?;
+        builds.push((kind.name(), start.elapsed().as_secs_f64()));
+        let image = if kind.is_table() { &big } else { &small };
+        let layouts: Vec<(bool, Compression)> = match kind {
+            MethodKind::Grid => [false, true]
+                .into_iter()
+                .flat_map(|half| crate::spectral_exr::COMPRESSIONS.map(|c| (half, c.2)))
+                .collect(),
+            _ => vec![(false, crate::spectral_exr::DEFAULT_COMPRESSION)],
+        };
+        for (half, compression) in layouts {
+            let (write_s, read_s, bytes) = time(&method, image, half, compression)?;
+            let texels = image.pixels.len();
+            runs.push(ConvertRun { method: kind.name(), half, compression, texels, write_s, read_s, bytes });
+        }
+    }
+    let threads = rayon::current_num_threads();
+    let sample = |half: bool| if half { "half" } else { "float" };
+    if as_json {
+        let rows: Vec<serde_json::Value> = runs
+            .iter()
+            .map(|r| {
+                json!({
+                    "method": r.method,
+                    "sample": sample(r.half),
+                    "compression": compression_name(r.compression),
+                    "texels": r.texels,
+                    "texels_per_s": r.texels as f64 / r.write_s,
+                    "read_texels_per_s": r.texels as f64 / r.read_s,
+                    "bytes_per_texel": r.bytes as f64 / r.texels as f64,
+                })
+            })
+            .collect();
+        let build: serde_json::Map<String, serde_json::Value> =
+            builds.iter().map(|(k, s)| (k.to_string(), json!(s))).collect();
+        let v = json!({
+            "size": size,
+            "direct_size": direct_size,
+            "bands": 81,
+            "threads": threads,
+            "build_s": build,
+            "runs": rows,
+        });
+        outln!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        outln!(
+            "81 bands, {threads} threads; table methods on {size} x {size}, direct ones on {direct_size} x {direct_size}; half gradient, half noise"
+        );
+        outln!(
+            "{:<8} {:<6} {:<7} {:>14} {:>14} {:>10}",
+            "method",
+            "sample",
+            "compr.",
+            "texels/s",
+            "read texels/s",
+            "bytes/texel"
+        );
+        for r in &runs {
+            outln!(
+                "{:<8} {:<6} {:<7} {:>14.0} {:>14.0} {:>10.1}",
+                r.method,
+                sample(r.half),
+                compression_name(r.compression),
+                r.texels as f64 / r.write_s,
+                r.texels as f64 / r.read_s,
+                r.bytes as f64 / r.texels as f64
+            );
+        }
+        let build: Vec<String> = builds.iter().map(|(k, s)| format!("{k} {s:.2} s")).collect();
+        outln!("built in (not in the figures): {}", build.join(", "));
     }
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! `tetraspec convert` from the command line: the sample types and compressions of the output,
-//! and batches of inputs (`--output-dir`): what a bad input, colliding outputs and existing
-//! files do to the rest of the batch.
+//! batches of inputs (`--output-dir`): what a bad input, colliding outputs and existing files
+//! do to the rest of the batch; and `bench convert`.
 
 mod common;
 
@@ -250,4 +250,53 @@ fn the_output_forms_are_checked() {
         assert_bad_input(args, &run(d, args), needles);
     }
     assert_eq!(names(d), ["a.png", "b.png"]);
+}
+
+#[test]
+fn bench_convert_reports_every_method_and_layout_in_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let args = ["bench", "convert", "--size", "32", "--direct-size", "16", "--json"];
+    let out = ok(d, &args);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert_eq!(v["size"], 32);
+    assert_eq!(v["direct_size"], 16);
+    assert_eq!(v["bands"], 81);
+    let runs = v["runs"].as_array().unwrap();
+    let key = |r: &serde_json::Value| {
+        format!(
+            "{} {} {}",
+            r["method"].as_str().unwrap(),
+            r["sample"].as_str().unwrap(),
+            r["compression"].as_str().unwrap()
+        )
+    };
+    let keys: Vec<String> = runs.iter().map(key).collect();
+    for method in ["tetra", "maxent", "sigmoid"] {
+        assert!(keys.contains(&format!("{method} float zip16")), "{keys:?}");
+    }
+    for sample in ["float", "half"] {
+        for c in ["none", "rle", "zip1", "zip16", "piz", "pxr24", "b44", "b44a"] {
+            assert!(keys.contains(&format!("grid {sample} {c}")), "{keys:?}");
+        }
+    }
+    assert_eq!(runs.len(), 3 + 16);
+    let get = |k: &str, field: &str| runs[keys.iter().position(|x| x == k).unwrap()][field].as_f64().unwrap();
+    for r in runs {
+        let texels = if ["tetra", "maxent"].contains(&r["method"].as_str().unwrap()) { 256 } else { 1024 };
+        assert_eq!(r["texels"], texels, "{r}");
+        assert!(r["texels_per_s"].as_f64().unwrap() > 0.0, "{r}");
+        assert!(r["read_texels_per_s"].as_f64().unwrap() > 0.0, "{r}");
+    }
+    // Uncompressed: 84 channels of 4 or 2 bytes, plus the header and offsets.
+    let (float, half) = (get("grid float none", "bytes_per_texel"), get("grid half none", "bytes_per_texel"));
+    assert!((336.0..350.0).contains(&float), "{float}");
+    assert!((168.0..182.0).contains(&half), "{half}");
+    assert!(get("grid half zip16", "bytes_per_texel") < half);
+    assert_eq!(names(d), Vec::<String>::new(), "bench convert leaves files behind");
+
+    for (arg, value) in [("--size", "15"), ("--size", "5000"), ("--direct-size", "0")] {
+        let args = ["bench", "convert", arg, value];
+        assert_bad_input(&args, &run(d, &args), &[arg, value, "16..=4096"]);
+    }
 }
