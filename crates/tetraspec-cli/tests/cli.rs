@@ -1078,6 +1078,28 @@ fn sigint_and_sigterm_remove_an_unfinished_conversion() {
 }
 
 #[test]
+fn sigint_and_sigterm_remove_every_unfinished_conversion_of_a_batch() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::create_dir(dir.path().join("in")).unwrap();
+    let img = image::RgbImage::from_fn(1200, 800, |x, y| {
+        image::Rgb([(x % 251) as u8, (y % 241) as u8, ((x + y) % 239) as u8])
+    });
+    for name in ["a", "b", "c"] {
+        img.save(dir.path().join(format!("in/{name}.png"))).unwrap();
+    }
+    let args = ["convert", "in/a.png", "in/b.png", "in/c.png", "--output-dir", ".", "--method", "tetra"];
+    for (signal, code) in [("-INT", 130), ("-TERM", 143)] {
+        let (exit, stderr) = interrupted(dir.path(), &args, signal);
+        assert_eq!(exit, Some(code), "{signal}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{signal}: {stderr}");
+        assert!(stderr.starts_with("tetraspec: interrupted; removed the unfinished "), "{stderr}");
+        assert!(stderr.contains(".exr"), "{stderr}");
+        assert!(temporaries(dir.path()).is_empty(), "{signal}: {:?}", listing(dir.path()));
+        assert_eq!(listing(dir.path()), BTreeSet::from(["in".to_string()]), "{signal}");
+    }
+}
+
+#[test]
 fn csv_with_duplicate_colour_columns() {
     bad_csv("c.csv", "R,G,B,R\n0.1,0.2,0.3,0.4\n", &["c.csv:1", "column R appears 2 times", "1 'R', 4 'R'"]);
     bad_csv("c.csv", "R,G,B,r,g,b\n0.1,0.2,0.3,0.4,0.5,0.6\n", &["c.csv:1", "column R", "4 'r'"]);
