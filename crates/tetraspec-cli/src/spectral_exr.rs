@@ -495,17 +495,22 @@ fn zip_chunk(
     half: bool,
 ) -> Chunk {
     let raw = block_bytes_of(pixels, index, plan, stride, half, true);
-    let mut packed = vec![0_u8; raw.len()];
-    let (evens, odds) = packed.split_at_mut(raw.len().div_ceil(2));
-    for (i, pair) in raw.chunks(2).enumerate() {
-        evens[i] = pair[0];
-        if let Some(&b) = pair.get(1) {
-            odds[i] = b;
+    // Written as independent element-wise passes (no index arithmetic, no carried value), which
+    // the compiler vectorises.
+    let mut split = vec![0_u8; raw.len()];
+    let (evens, odds) = split.split_at_mut(raw.len().div_ceil(2));
+    for ((e, o), pair) in evens.iter_mut().zip(odds.iter_mut()).zip(raw.chunks_exact(2)) {
+        *e = pair[0];
+        *o = pair[1];
+    }
+    if let [.., last] = raw[..] {
+        if raw.len() % 2 == 1 {
+            evens[evens.len() - 1] = last;
         }
     }
-    for i in (1..packed.len()).rev() {
-        packed[i] = packed[i].wrapping_sub(packed[i - 1]).wrapping_add(128);
-    }
+    let mut packed = Vec::with_capacity(split.len());
+    packed.extend(split.first());
+    packed.extend(split.windows(2).map(|w| w[1].wrapping_sub(w[0]).wrapping_add(128)));
     let compressed = miniz_oxide::deflate::compress_to_vec_zlib(&packed, ZIP_LEVEL);
     let compressed_pixels_le = if compressed.len() < raw.len() { compressed } else { raw };
     let y_coordinate = i32::try_from(index.pixel_position.y()).expect("the layout checked the height");
