@@ -1,5 +1,4 @@
-//! CSV tables of colours, one colour a row: the batch input of `tetraspec upsample --input`
-//! and of the Python and C front ends.
+//! CSV tables of colours, one colour a row: the batch input of `tetraspec upsample --input`.
 //!
 //! The header names the columns; the colour is in the columns named `X,Y,Z` (XYZ under the
 //! caller's illuminant, white Y = 1) or `R,G,B` (RGB, linear or encoded as the caller says),
