@@ -123,16 +123,27 @@ pub struct Settings {
     pub force: bool,
 }
 
+impl Settings {
+    /// The settings `args` give; fails on bad wavelengths or an unknown space.
+    pub fn from_args(args: &Args) -> Result<Settings> {
+        Ok(Settings {
+            wavelengths_nm: parse_wavelengths(&args.wavelengths)?,
+            space: args.space.parse()?,
+            encoding: Encoding { half: args.half, compression: args.compression },
+            force: args.force,
+        })
+    }
+}
+
 /// `tetraspec convert`: checks the cheap arguments and every output, builds the method,
 /// converts.
 pub fn run(args: Args) -> Result<()> {
-    parse_wavelengths(&args.wavelengths)?;
-    plan_jobs(&args)?;
-    let space: RgbSpace = args.space.parse()?;
+    let settings = Settings::from_args(&args)?;
+    let jobs = plan_jobs(&args)?;
     let colorimeter = args.viewing.colorimeter()?;
-    let method = args.method.build(&colorimeter, &args.base, space)?;
-    let attributes = provenance_attributes(method.as_ref(), space);
-    convert(&args, method, &attributes)
+    let method = args.method.build(&colorimeter, &args.base, settings.space)?;
+    let attributes = provenance_attributes(method.as_ref(), settings.space);
+    convert(&jobs, &settings, method, &attributes)
 }
 
 /// The conversions `args` asks for, checked before any work: an output per input (`-o` for
@@ -210,19 +221,17 @@ pub const MAPPED_ATTRIBUTE: &str = "tetraspecMappedPixels";
 /// Longest error line of one input's failure in a batch.
 const MAX_MESSAGE: usize = 2000;
 
-/// Converts the inputs of `args` with `method`'s lookups in linear RGB of `--space`, writing
+/// Converts the `jobs` with `method`'s lookups in linear RGB of the settings' space, writing
 /// `attributes` into each header. One input's error is returned as it is; in a batch, each
 /// failing input is reported on its own line as it fails, the others are still converted,
 /// and the error returned names the failed inputs (a bad input if any input was bad, a
 /// [`WriteFailure`] if only outputs failed).
-fn convert(args: &Args, method: Arc<dyn Method>, attributes: &[(String, String)]) -> Result<()> {
-    let settings = Settings {
-        wavelengths_nm: parse_wavelengths(&args.wavelengths)?,
-        space: args.space.parse()?,
-        encoding: Encoding { half: args.half, compression: args.compression },
-        force: args.force,
-    };
-    let jobs = plan_jobs(args)?;
+fn convert(
+    jobs: &[Job],
+    settings: &Settings,
+    method: Arc<dyn Method>,
+    attributes: &[(String, String)],
+) -> Result<()> {
     let table = method.kind().is_table();
     let lookup = Arc::clone(&method).lookup(settings.space)?;
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(0) } else { ProgressBar::hidden() };
@@ -235,7 +244,7 @@ fn convert(args: &Args, method: Arc<dyn Method>, attributes: &[(String, String)]
         let input = read_input(&job.input)?;
         method.prepare(input.pixels.len());
         bar.inc_length(input.height as u64);
-        let mapped = convert_image(&input, &job.output, lookup.as_ref(), &settings, attributes, |lines| {
+        let mapped = convert_image(&input, &job.output, lookup.as_ref(), settings, attributes, |lines| {
             bar.inc(lines as u64)
         })?;
         if mapped > 0 {
@@ -252,7 +261,7 @@ fn convert(args: &Args, method: Arc<dyn Method>, attributes: &[(String, String)]
         }
         Ok(())
     };
-    if let [job] = &jobs[..] {
+    if let [job] = jobs {
         let result = one(job);
         bar.finish_and_clear();
         return result;
@@ -434,7 +443,7 @@ mod tests {
 
     /// Converts with the direct construction, as `tetraspec convert --method tetra` does.
     fn run(args: &Args) -> Result<()> {
-        convert(args, upsampler(), &[])
+        convert(&plan_jobs(args)?, &Settings::from_args(args)?, upsampler(), &[])
     }
 
     fn args(input: &Path, output: &Path) -> Args {

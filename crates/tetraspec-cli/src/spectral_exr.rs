@@ -497,16 +497,13 @@ fn zip_chunk(
     let raw = block_bytes_of(pixels, index, plan, stride, half, true);
     // Written as independent element-wise passes (no index arithmetic, no carried value), which
     // the compiler vectorises.
+    // Samples are 2 or 4 bytes, so the block has an even length and splits into equal halves.
+    debug_assert!(raw.len() % 2 == 0);
     let mut split = vec![0_u8; raw.len()];
-    let (evens, odds) = split.split_at_mut(raw.len().div_ceil(2));
+    let (evens, odds) = split.split_at_mut(raw.len() / 2);
     for ((e, o), pair) in evens.iter_mut().zip(odds.iter_mut()).zip(raw.chunks_exact(2)) {
         *e = pair[0];
         *o = pair[1];
-    }
-    if let [.., last] = raw[..] {
-        if raw.len() % 2 == 1 {
-            evens[evens.len() - 1] = last;
-        }
     }
     let mut packed = Vec::with_capacity(split.len());
     packed.extend(split.first());
