@@ -337,6 +337,7 @@ pub fn convert_image(
         emissive: false,
         attributes: attributes.to_vec(),
         counts: vec![(MAPPED_ATTRIBUTE.to_string(), Arc::clone(&mapped))],
+        window: None,
     };
     spectral_exr::write_file_encoded(
         output,

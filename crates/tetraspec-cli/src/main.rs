@@ -12,6 +12,7 @@ mod common;
 mod convert;
 mod eval;
 mod info;
+mod merge;
 mod method;
 mod output;
 mod plot;
@@ -44,6 +45,8 @@ enum Command {
     Convert(convert::Args),
     /// Render a scene spectrally (path tracing; the paper's figures are in scenes/).
     Render(render::Args),
+    /// Assemble render tiles and sample passes into the full image.
+    Merge(merge::Args),
     /// Measure how close constructed spectra come to measured ones.
     Eval(eval::Args),
     /// Plots: spectra, gamut, tetrahedra, evaluation, metamers (SVG or PNG by extension).
@@ -110,6 +113,7 @@ fn main() -> ExitCode {
         Command::Bake(a) => bake::run(a),
         Command::Convert(a) => convert::run(a),
         Command::Render(a) => render::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Info(a) => info::run(a),

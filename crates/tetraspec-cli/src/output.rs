@@ -2,6 +2,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
 use anyhow::{Context, Result, bail};
@@ -36,14 +37,41 @@ impl Drop for Registered {
     }
 }
 
+/// Whether the next SIGINT or SIGTERM only asks the work to stop ([`defer_interruption`]).
+static DEFER: AtomicBool = AtomicBool::new(false);
+/// The signal that asked the work to stop, 0 for none yet.
+static DEFERRED: AtomicI32 = AtomicI32::new(0);
+/// Set when a deferred signal arrives: the work checks it and stops.
+pub static STOP: AtomicBool = AtomicBool::new(false);
+
+/// From now on, the first SIGINT or SIGTERM sets [`STOP`] (and says so) instead of ending the
+/// process, so that the work can save what it finished; a second one ends it as usual.
+pub fn defer_interruption() {
+    DEFER.store(true, Ordering::SeqCst);
+}
+
+/// The signal that set [`STOP`], if one did.
+pub fn deferred_signal() -> Option<i32> {
+    Some(DEFERRED.load(Ordering::SeqCst)).filter(|&s| s != 0)
+}
+
 /// On SIGINT or SIGTERM: removes every temporary file being written, says so on one line and
 /// exits with 128 plus the signal's number (130, 143). The registry stays locked until the
-/// exit, so no temporary file is moved into place after the removal.
+/// exit, so no temporary file is moved into place after the removal. While interruption is
+/// deferred, the first signal only sets [`STOP`].
 pub fn remove_unfinished_on_signal() -> std::io::Result<()> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
     std::thread::Builder::new().name("signals".into()).spawn(move || {
-        if let Some(signal) = signals.forever().next() {
+        for signal in signals.forever() {
+            if DEFER.load(Ordering::SeqCst) && DEFERRED.compare_exchange(0, signal, Ordering::SeqCst, Ordering::SeqCst).is_ok() {
+                STOP.store(true, Ordering::SeqCst);
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "tetraspec: interrupted; finishing the tiles under way to write them (interrupt again to quit)"
+                );
+                continue;
+            }
             let list = unfinished();
             for (tmp, _) in list.iter() {
                 let _ = std::fs::remove_file(tmp);

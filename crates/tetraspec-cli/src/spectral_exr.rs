@@ -47,8 +47,12 @@
 //! 8 MiB unless a single scan line is larger; a block of the other compressions is 32 lines at
 //! most), whatever the image's height; plus the caller's input image.
 //!
-//! [`read`] loads a whole spectral image into memory; it is for tests, inspection and small
-//! images.
+//! The same writer writes a render's plain RGB OpenEXR (a [`Layout`] without bands), and a
+//! part of an image (a render's tile) with the whole image as its display window and the part
+//! as its data window ([`Window`]). The header's attributes are written in the order of their
+//! names, so that an image is always the same bytes.
+//!
+//! [`read`] loads a whole image into memory: for `tetraspec merge`, tests and inspection.
 
 use std::io::{Seek, Write};
 use std::path::Path;
@@ -91,10 +95,6 @@ pub fn emissive_channel_name(wavelength_nm: f64) -> String {
 }
 
 /// The wavelength of a reflective (`T.`) or unpolarised emissive (`S0.`) band's channel name.
-#[cfg_attr(
-    not(test),
-    allow(dead_code, reason = "reading back is for tests and users of the module; no command reads yet")
-)]
 fn parse_band_channel_name(name: &str) -> Option<f64> {
     match name.strip_prefix("S0.") {
         Some(rest) => parse_reflective_channel_name(&format!("T.{rest}")),
@@ -107,10 +107,6 @@ pub const EMISSIVE_UNITS: &str = "W.m^-2.sr^-1";
 
 /// The wavelength in nm of a reflective channel name (`T.<value><prefix><m|Hz>`), `None` for
 /// any other channel (RGB, alpha, emissive `S0.`, bi-spectral `T.<a>nm.<b>nm`).
-#[cfg_attr(
-    not(test),
-    allow(dead_code, reason = "reading back is for tests and users of the module; no command reads yet")
-)]
 pub fn parse_reflective_channel_name(name: &str) -> Option<f64> {
     const SPEED_OF_LIGHT: f64 = 299_792_458.0;
     // SI prefixes and their powers of ten ("da" before "d").
@@ -158,10 +154,6 @@ pub fn parse_reflective_channel_name(name: &str) -> Option<f64> {
 }
 
 /// `\d*,?\d*([Ee][+-]?\d+)?` with at least one digit before any exponent.
-#[cfg_attr(
-    not(test),
-    allow(dead_code, reason = "reading back is for tests and users of the module; no command reads yet")
-)]
 fn is_layout_number(s: &str) -> bool {
     let (mantissa, exponent) = match s.find(['E', 'e']) {
         Some(i) => (&s[..i], Some(&s[i + 1..])),
@@ -204,10 +196,23 @@ pub struct Layout {
     /// Integer attributes whose values are known only when every pixel is made (how many were
     /// mapped, say): [`write_file`] writes each counter's final value into the header.
     pub counts: Vec<(String, Arc<AtomicU32>)>,
+    /// Where the image lies in a larger one (a tile of a render): its data window then starts
+    /// at `origin` within a display window of `display` pixels. `None`: the image is whole.
+    pub window: Option<Window>,
+}
+
+/// The place of a part of an image in the whole, as OpenEXR's data and display windows say.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Window {
+    /// The whole image's width and height: the display window, from (0, 0).
+    pub display: (usize, usize),
+    /// The part's first column and row: where its data window starts.
+    pub origin: (usize, usize),
 }
 
 impl Layout {
-    /// Values per pixel in a [`Strip`]: the bands, then R, G, B, then A if any.
+    /// Values per pixel in a [`Strip`]: the bands, then R, G, B, then A if any. With no bands the
+    /// image is a plain RGB one, without the spectral layout's attributes.
     pub fn values_per_pixel(&self) -> usize {
         self.wavelengths_nm.len() + 3 + usize::from(self.alpha)
     }
@@ -219,8 +224,21 @@ impl Layout {
         if i32::try_from(self.width).is_err() || i32::try_from(self.height).is_err() {
             bail!("the image is too large for OpenEXR ({} x {})", self.width, self.height);
         }
-        if self.wavelengths_nm.is_empty() {
-            bail!("no wavelengths");
+        if let Some(w) = self.window {
+            let fits = |origin: usize, size: usize, display: usize| {
+                origin.checked_add(size).is_some_and(|end| end <= display) && i32::try_from(display).is_ok()
+            };
+            if !(fits(w.origin.0, self.width, w.display.0) && fits(w.origin.1, self.height, w.display.1)) {
+                bail!(
+                    "a {} x {} image at ({}, {}) is not within {} x {}",
+                    self.width,
+                    self.height,
+                    w.origin.0,
+                    w.origin.1,
+                    w.display.0,
+                    w.display.1
+                );
+            }
         }
         let names: Vec<String> = self.wavelengths_nm.iter().map(|&w| reflective_channel_name(w)).collect();
         if self.wavelengths_nm.iter().any(|w| !w.is_finite() || *w <= 0.0)
@@ -338,11 +356,20 @@ fn header(layout: &Layout, plan: &[(String, usize)], encoding: Encoding) -> (Hea
     );
     header.own_attributes.layer_name = None;
     header.own_attributes.software_name = Some(Text::from(concat!("tetraspec ", env!("CARGO_PKG_VERSION"))));
-    header
-        .own_attributes
-        .other
-        .insert(Text::from(LAYOUT_VERSION_ATTRIBUTE), AttributeValue::Text(Text::from(LAYOUT_VERSION)));
-    if layout.emissive {
+    if let Some(w) = layout.window {
+        let i = |v: usize| i32::try_from(v).expect("checked by Layout::check");
+        header.own_attributes.layer_position = Vec2(i(w.origin.0), i(w.origin.1));
+        header.shared_attributes.display_window =
+            exr::meta::attribute::IntegerBounds::new(Vec2(0, 0), Vec2(w.display.0, w.display.1));
+    }
+    let spectral = !layout.wavelengths_nm.is_empty();
+    if spectral {
+        header
+            .own_attributes
+            .other
+            .insert(Text::from(LAYOUT_VERSION_ATTRIBUTE), AttributeValue::Text(Text::from(LAYOUT_VERSION)));
+    }
+    if spectral && layout.emissive {
         header
             .own_attributes
             .other
@@ -409,7 +436,8 @@ pub fn write<W: Write + Seek>(
                     let values = &values[start * stride..];
                     match meta.headers[0].compression {
                         Compression::ZIP1 | Compression::ZIP16 => {
-                            Ok(zip_chunk(values, index, &plan, stride, encoding.half))
+                            let top = meta.headers[0].own_attributes.layer_position.y();
+                            Ok(zip_chunk(values, index, top, &plan, stride, encoding.half))
                         }
                         _ => {
                             let data = block_bytes_of(values, index, &plan, stride, encoding.half, false);
@@ -490,6 +518,7 @@ const ZIP_LEVEL: u8 = 1;
 fn zip_chunk(
     pixels: &[f32],
     index: BlockIndex,
+    top: i32,
     plan: &[(String, usize)],
     stride: usize,
     half: bool,
@@ -510,7 +539,8 @@ fn zip_chunk(
     packed.extend(split.windows(2).map(|w| w[1].wrapping_sub(w[0]).wrapping_add(128)));
     let compressed = miniz_oxide::deflate::compress_to_vec_zlib(&packed, ZIP_LEVEL);
     let compressed_pixels_le = if compressed.len() < raw.len() { compressed } else { raw };
-    let y_coordinate = i32::try_from(index.pixel_position.y()).expect("the layout checked the height");
+    // The block's line in the file's coordinates: the data window's top plus its line in it.
+    let y_coordinate = top + i32::try_from(index.pixel_position.y()).expect("the layout checked the height");
     Chunk {
         layer_index: index.layer,
         compressed_block: CompressedBlock::ScanLine(CompressedScanLineBlock {
@@ -550,7 +580,7 @@ pub fn write_file_encoded(
     write_file_atomically(path, force, |out| {
         let noting_fill = |strip: Strip<'_>| fill(strip).inspect_err(|_| fill_failed = true);
         write(&mut *out, layout, encoding, noting_fill, progress)
-            .and_then(|()| write_counts(out, &layout.counts))
+            .and_then(|()| finish_header(out, &layout.counts))
             .map_err(|e| {
                 // A failure to produce the pixels is the caller's; anything else is the output's.
                 if fill_failed {
@@ -562,14 +592,14 @@ pub fn write_file_encoded(
     })
 }
 
-/// Overwrites the placeholder value of each integer attribute in `counts` in the header at the
-/// start of the finished file with the counter's value. The header was written with 0, so the
-/// file's size and layout stay as they are.
-fn write_counts(out: &mut crate::output::OutFile<'_>, counts: &[(String, Arc<AtomicU32>)]) -> Result<()> {
+/// Finishes the header at the start of the written file: each integer attribute of `counts`
+/// gets its counter's value in place of the 0 it was written with, and the attributes are put
+/// in the order of their names, as OpenEXR's own library writes them (the `exr` crate writes
+/// its other attributes in an order that changes from one process to the next; sorted, the
+/// same image is the same bytes). Neither changes the header's size, so the chunk offsets
+/// after it stay right.
+fn finish_header(out: &mut crate::output::OutFile<'_>, counts: &[(String, Arc<AtomicU32>)]) -> Result<()> {
     use std::io::{Read, SeekFrom};
-    if counts.is_empty() {
-        return Ok(());
-    }
     out.flush()?;
     let file = out.get_mut();
     let end = file.stream_position()?;
@@ -578,15 +608,41 @@ fn write_counts(out: &mut crate::output::OutFile<'_>, counts: &[(String, Arc<Ato
     // even with hundreds of bands.
     let mut head = Vec::new();
     (&mut **file).take(1 << 16).read_to_end(&mut head)?;
-    for (name, counter) in counts {
-        // An attribute: its name, NUL, its type name, NUL, the value's size (4), the value.
-        let key = [name.as_bytes(), b"\0int\0", &4_i32.to_le_bytes()].concat();
-        let at = head.windows(key.len()).position(|w| w == key.as_slice()).map(|i| i + key.len());
-        let Some(at) = at else { bail!("the header holds no attribute {name}") };
-        let value = i32::try_from(counter.load(Ordering::Relaxed)).unwrap_or(i32::MAX);
-        file.seek(SeekFrom::Start(at as u64))?;
-        file.write_all(&value.to_le_bytes())?;
+    // After the magic number and version: attributes, each its name, NUL, its type name, NUL,
+    // the value's size (little-endian i32) and the value; an empty name ends the list.
+    let mut attributes: Vec<Vec<u8>> = Vec::new();
+    let mut at = 8;
+    let nul = |from: usize| head[from..].iter().position(|&b| b == 0).map(|i| from + i);
+    let bad = || anyhow!("the header written is not one this module reads back");
+    while *head.get(at).ok_or_else(bad)? != 0 {
+        let name_end = nul(at).ok_or_else(bad)?;
+        let type_end = nul(name_end + 1).ok_or_else(bad)?;
+        let size_bytes = head.get(type_end + 1..type_end + 5).ok_or_else(bad)?;
+        let size = usize::try_from(i32::from_le_bytes(size_bytes.try_into()?)).map_err(|_| bad())?;
+        let value_end = type_end + 5 + size;
+        let mut attribute = head.get(at..value_end).ok_or_else(bad)?.to_vec();
+        let name = &head[at..name_end];
+        if let Some((_, counter)) = counts.iter().find(|(n, _)| n.as_bytes() == name) {
+            if &head[name_end..type_end] != b"\0int" || size != 4 {
+                bail!("the attribute {} is not an integer", String::from_utf8_lossy(name));
+            }
+            let value = i32::try_from(counter.load(Ordering::Relaxed)).unwrap_or(i32::MAX);
+            let n = attribute.len();
+            attribute[n - 4..].copy_from_slice(&value.to_le_bytes());
+        }
+        attributes.push(attribute);
+        at = value_end;
     }
+    for (name, _) in counts {
+        let prefix = [name.as_bytes(), b"\0"].concat();
+        if !attributes.iter().any(|a| a.starts_with(&prefix)) {
+            bail!("the header holds no attribute {name}");
+        }
+    }
+    // Names are NUL-terminated and unique, so the bytes sort by name.
+    attributes.sort();
+    file.seek(SeekFrom::Start(8))?;
+    file.write_all(&attributes.concat())?;
     file.seek(SeekFrom::Start(end))?;
     Ok(())
 }
@@ -595,18 +651,19 @@ fn write_counts(out: &mut crate::output::OutFile<'_>, counts: &[(String, Arc<Ato
 #[derive(Clone, Debug)]
 #[cfg_attr(
     not(test),
-    allow(dead_code, reason = "reading back is for tests and users of the module; no command reads yet")
+    allow(dead_code, reason = "merge reads some fields, tests and users of the module the rest")
 )]
 pub struct SpectralImage {
     /// Width in pixels.
     pub width: usize,
     /// Height in pixels.
     pub height: usize,
-    /// The reflective bands' wavelengths in nm, increasing.
+    /// The bands' wavelengths in nm, increasing (none in a plain RGB image).
     pub wavelengths_nm: Vec<f64>,
-    /// The reflective channels' names, in the order of `wavelengths_nm`.
+    /// The band channels' names, in the order of `wavelengths_nm`.
     pub band_names: Vec<String>,
-    /// Pixel-major reflectances: `wavelengths_nm.len()` values per pixel, rows top to bottom.
+    /// Pixel-major band values (reflectances, or radiances in an emissive image):
+    /// `wavelengths_nm.len()` values per pixel, rows top to bottom.
     pub reflectance: Vec<f32>,
     /// The `R`, `G`, `B` channels, per pixel, when present.
     pub rgb: Option<Vec<[f32; 3]>>,
@@ -620,10 +677,7 @@ pub struct SpectralImage {
     pub attributes: std::collections::BTreeMap<String, String>,
 }
 
-#[cfg_attr(
-    not(test),
-    allow(dead_code, reason = "reading back is for tests and users of the module; no command reads yet")
-)]
+#[cfg_attr(not(test), allow(dead_code, reason = "for tests and users of the module"))]
 impl SpectralImage {
     /// The reflectances of pixel `(x, y)`.
     pub fn pixel(&self, x: usize, y: usize) -> &[f32] {
@@ -633,11 +687,8 @@ impl SpectralImage {
     }
 }
 
-/// Reads the reflective spectral image of the first layer of the OpenEXR file at `path`.
-#[cfg_attr(
-    not(test),
-    allow(dead_code, reason = "reading back is for tests and users of the module; no command reads yet")
-)]
+/// Reads the first layer of the OpenEXR file at `path`: its reflective (`T.`) or emissive
+/// (`S0.`) bands, if any, and its `R`, `G`, `B` and `A` channels.
 pub fn read(path: &Path) -> Result<SpectralImage> {
     let image = exr::prelude::read()
         .no_deep_data()
@@ -658,9 +709,6 @@ pub fn read(path: &Path) -> Result<SpectralImage> {
         .enumerate()
         .filter_map(|(i, c)| parse_band_channel_name(&c.name.to_string()).map(|w| (w, i)))
         .collect();
-    if bands.is_empty() {
-        bail!("{}: not a spectral image (no T.<wavelength>nm or S0.<wavelength>nm channel)", path.display());
-    }
     bands.sort_by(|a, b| a.0.total_cmp(&b.0));
     let n = bands.len();
     let mut reflectance = vec![0.0_f32; pixels * n];
@@ -751,6 +799,7 @@ mod tests {
             emissive: false,
             attributes: vec![("tetraspecMethod".into(), "test".into())],
             counts: Vec::new(),
+            window: None,
         }
     }
 
@@ -953,7 +1002,11 @@ mod tests {
         l.wavelengths_nm = vec![500.0, 500.0000001];
         assert!(l.check().is_err());
         l.wavelengths_nm = vec![];
-        assert!(l.check().is_err());
+        assert!(l.check().is_ok(), "no bands: a plain RGB image");
+        l.window = Some(Window { display: (3, 3), origin: (1, 1) });
+        assert!(l.check().is_ok());
+        l.window = Some(Window { display: (3, 3), origin: (2, 0) });
+        assert!(l.check().is_err(), "two columns from column 2 are not within three");
         assert!(layout(0, 2, false).check().is_err());
     }
 }

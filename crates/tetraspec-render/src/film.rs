@@ -72,17 +72,102 @@ impl PixelSum {
     }
 }
 
-/// A rendered image.
+/// A rectangle of pixels of an image: columns `x0..x1` and rows `y0..y1` (end exclusive,
+/// rows from the top).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PixelBounds {
+    /// First column.
+    pub x0: usize,
+    /// One past the last column.
+    pub x1: usize,
+    /// First row.
+    pub y0: usize,
+    /// One past the last row.
+    pub y1: usize,
+}
+
+impl PixelBounds {
+    /// Every pixel of a `width` x `height` image.
+    pub fn full(width: usize, height: usize) -> Self {
+        PixelBounds { x0: 0, x1: width, y0: 0, y1: height }
+    }
+
+    /// The pixels of a crop window `[x0, x1] x [y0, y1]` given as fractions of a `width` x
+    /// `height` image, each edge at the ceiling of its fraction of the side, as pbrt-v4 rounds
+    /// its crop window: windows that share an edge share it in pixels too, so crops that tile
+    /// the unit square tile the image.
+    ///
+    /// ```
+    /// use tetraspec_render::film::PixelBounds;
+    ///
+    /// let left = PixelBounds::from_crop(101, 10, [0.0, 0.5, 0.0, 1.0]);
+    /// let right = PixelBounds::from_crop(101, 10, [0.5, 1.0, 0.0, 1.0]);
+    /// assert_eq!((left.x0, left.x1, right.x0, right.x1), (0, 51, 51, 101));
+    /// ```
+    pub fn from_crop(width: usize, height: usize, crop: [f64; 4]) -> Self {
+        let at = |f: f64, side: usize| ((side as f64 * f.clamp(0.0, 1.0)).ceil() as usize).min(side);
+        PixelBounds {
+            x0: at(crop[0], width),
+            x1: at(crop[1], width),
+            y0: at(crop[2], height),
+            y1: at(crop[3], height),
+        }
+    }
+
+    /// Columns.
+    pub fn width(&self) -> usize {
+        self.x1.saturating_sub(self.x0)
+    }
+
+    /// Rows.
+    pub fn height(&self) -> usize {
+        self.y1.saturating_sub(self.y0)
+    }
+
+    /// Whether it holds no pixel.
+    pub fn is_empty(&self) -> bool {
+        self.width() == 0 || self.height() == 0
+    }
+
+    /// Whether every pixel of `self` is one of `other`'s.
+    pub fn within(&self, other: &PixelBounds) -> bool {
+        self.x0 >= other.x0 && self.x1 <= other.x1 && self.y0 >= other.y0 && self.y1 <= other.y1
+    }
+
+    /// Whether the two share a pixel.
+    pub fn overlaps(&self, other: &PixelBounds) -> bool {
+        self.x0.max(other.x0) < self.x1.min(other.x1) && self.y0.max(other.y0) < self.y1.min(other.y1)
+    }
+}
+
+impl std::fmt::Display for PixelBounds {
+    /// As `--pixel-bounds` takes it: `x0,x1,y0,y1`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{},{},{},{}", self.x0, self.x1, self.y0, self.y1)
+    }
+}
+
+/// A rendered image, or a part of one: a rectangle of its pixels, with some of the samples of
+/// each.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
-    /// Width in pixels.
+    /// Width in pixels (of the part).
     pub width: usize,
-    /// Height in pixels.
+    /// Height in pixels (of the part).
     pub height: usize,
+    /// Where the part lies in the full image.
+    pub bounds: PixelBounds,
+    /// The full image's width and height.
+    pub full: (usize, usize),
+    /// The sample indices each pixel took (of `0..spp`); the values are their mean.
+    pub samples: std::ops::Range<u32>,
     /// CIE XYZ per pixel, rows from the top.
     pub xyz: Vec<[f32; 3]>,
     /// Spectral radiance per pixel and band, when bands were asked for.
     pub spectral: Option<(Bands, Vec<f32>)>,
+    /// Which pixels were rendered, row-major, when a render was stopped before its end
+    /// (`None` when every pixel was); the others are 0.
+    pub finished: Option<Vec<bool>>,
 }
 
 /// The colorimetry of the film: D65 and the CIE 1931 observer. Reflectance tables the
@@ -98,16 +183,31 @@ pub fn xyz_to_linear_srgb_matrix() -> DMat3 {
 }
 
 impl Image {
-    /// An image from the pixel sums of `spp` samples each.
-    pub fn from_sums(width: usize, height: usize, sums: &[PixelSum], spp: u32) -> Self {
-        let k = 1.0 / f64::from(spp.max(1));
+    /// The image of the pixels `bounds` of a `full` image from their sums (row-major) over
+    /// the samples `samples`.
+    pub fn from_sums(
+        bounds: PixelBounds,
+        full: (usize, usize),
+        sums: &[PixelSum],
+        samples: std::ops::Range<u32>,
+    ) -> Self {
+        let k = 1.0 / f64::from(samples.len().max(1) as u32);
         let xyz = sums.iter().map(|s| s.xyz.map(|v| (v * k) as f32)).collect();
         let bands = sums.first().and_then(|s| s.band_layout);
         let spectral = bands.map(|b| {
             let data = sums.iter().flat_map(|s| s.bands.iter().map(move |v| (v * k) as f32)).collect();
             (b, data)
         });
-        Image { width, height, xyz, spectral }
+        Image {
+            width: bounds.width(),
+            height: bounds.height(),
+            bounds,
+            full,
+            samples,
+            xyz,
+            spectral,
+            finished: None,
+        }
     }
 
     /// Linear sRGB per pixel.

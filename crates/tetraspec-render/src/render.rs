@@ -1,11 +1,20 @@
-//! Rendering an image: tiles in parallel (rayon), each pixel with its own random stream.
+//! Rendering an image, or a part of one: tiles in parallel (rayon), every sample of every
+//! pixel with its own random stream ([`Sampler::for_sample`]).
+//!
+//! A [`Part`] is a rectangle of the image's pixels and a range of sample indices. Pixel `p`'s
+//! value is the mean of its samples' estimates, and each estimate depends only on the scene,
+//! the seed, `p` and the sample's index, never on which other pixels or samples are rendered
+//! or on the threads. So a tile rendered alone has exactly the values of those pixels in the
+//! full render, and passes of samples `a..b` and `b..c` averaged with weights `b - a` and
+//! `c - b` give the render of `a..c` to float rounding.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use glam::Vec2;
 use rayon::prelude::*;
 
-use crate::film::{Bands, Image, PixelSum};
+use crate::film::{Bands, Image, PixelBounds, PixelSum};
 use crate::integrator::radiance;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -14,30 +23,95 @@ use crate::spectral::{Cmf, Wavelengths};
 /// Side of a square tile, pixels.
 pub const TILE: usize = 16;
 
-/// Renders `scene` with its settings on the current rayon pool. `progress` is called with the
-/// number of pixels finished so far after each tile (from any thread). The result depends only
-/// on the scene and its seed.
+/// What to render of a scene's image.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Part {
+    /// The pixels, within the camera's image.
+    pub pixels: PixelBounds,
+    /// The sample indices of each pixel, within `0..spp`.
+    pub samples: Range<u32>,
+}
+
+impl Part {
+    /// The whole image with every sample.
+    pub fn whole(scene: &Scene) -> Self {
+        let c = scene.camera();
+        Part {
+            pixels: PixelBounds::full(c.width() as usize, c.height() as usize),
+            samples: 0..scene.settings().spp,
+        }
+    }
+
+    /// Why `self` is not a part of `scene`'s image, if it is not.
+    pub fn check(&self, scene: &Scene) -> Result<(), String> {
+        let c = scene.camera();
+        let full = PixelBounds::full(c.width() as usize, c.height() as usize);
+        if self.pixels.is_empty() {
+            return Err(format!("the pixels {} hold no pixel", self.pixels));
+        }
+        if !self.pixels.within(&full) {
+            return Err(format!(
+                "the pixels {} are not within the {}x{} image",
+                self.pixels, full.x1, full.y1
+            ));
+        }
+        let spp = scene.settings().spp;
+        if self.samples.is_empty() || self.samples.end > spp {
+            return Err(format!(
+                "the samples {}:{} are not a range within 0:{spp} (the samples per pixel)",
+                self.samples.start, self.samples.end
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Renders all of `scene`'s image with its settings on the current rayon pool. `progress` is
+/// called with the number of pixels finished so far after each tile (from any thread). The
+/// result depends only on the scene and its seed.
 pub fn render(scene: &Scene, bands: Option<Bands>, progress: &(dyn Fn(u64) + Sync)) -> Image {
-    let (w, h) = (scene.camera().width() as usize, scene.camera().height() as usize);
-    let tiles_x = w.div_ceil(TILE);
+    render_part(scene, bands, &Part::whole(scene), &AtomicBool::new(false), progress)
+}
+
+/// Renders `part` of `scene`'s image. Once `stop` is set no further tile is started; the
+/// image then says which pixels were finished ([`Image::finished`]).
+///
+/// # Panics
+/// If `part` is not a part of the image ([`Part::check`] says why).
+pub fn render_part(
+    scene: &Scene,
+    bands: Option<Bands>,
+    part: &Part,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Image {
+    if let Err(e) = part.check(scene) {
+        panic!("render_part: {e}");
+    }
+    let full = (scene.camera().width() as usize, scene.camera().height() as usize);
+    let b = part.pixels;
+    let tiles_x = b.width().div_ceil(TILE);
     let tiles: Vec<(usize, usize)> =
-        (0..h.div_ceil(TILE)).flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty))).collect();
+        (0..b.height().div_ceil(TILE)).flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty))).collect();
     let cmf = Cmf::cie1931();
     let done = AtomicU64::new(0);
     let spp = scene.settings().spp;
     let seed = scene.settings().seed;
-    let rendered: Vec<Vec<(usize, PixelSum)>> = tiles
+    let rendered: Vec<Option<Vec<PixelSum>>> = tiles
         .par_iter()
         .map(|&(tx, ty)| {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
             let mut out = Vec::with_capacity(TILE * TILE);
-            for y in ty * TILE..((ty + 1) * TILE).min(h) {
-                for x in tx * TILE..((tx + 1) * TILE).min(w) {
-                    let index = y * w + x;
-                    let mut sampler = Sampler::for_pixel(seed, index as u64);
+            for y in b.y0 + ty * TILE..(b.y0 + (ty + 1) * TILE).min(b.y1) {
+                for x in b.x0 + tx * TILE..(b.x0 + (tx + 1) * TILE).min(b.x1) {
+                    let index = (y * full.0 + x) as u64;
+                    let shift = Sampler::pixel_shift(seed, index);
                     let mut sum = PixelSum::new(bands);
-                    // Cranley-Patterson rotation of a stratified sequence over the pixel's samples.
-                    let shift = sampler.uniform();
-                    for s in 0..spp {
+                    for s in part.samples.clone() {
+                        let mut sampler = Sampler::for_sample(seed, index, u64::from(s));
+                        // Stratified over all the pixel's samples, rotated by the pixel's shift.
                         let u = (shift + (s as f32 + 0.5) / spp as f32).fract();
                         let mut wl = Wavelengths::sample(u);
                         let p = Vec2::new(x as f32, y as f32) + sampler.uniform2();
@@ -47,17 +121,32 @@ pub fn render(scene: &Scene, bands: Option<Bands>, progress: &(dyn Fn(u64) + Syn
                             sum.add(&cmf, &wl, l);
                         }
                     }
-                    out.push((index, sum));
+                    out.push(sum);
                 }
             }
             let n = done.fetch_add(out.len() as u64, Ordering::Relaxed) + out.len() as u64;
             progress(n);
-            out
+            Some(out)
         })
         .collect();
-    // Every pixel comes once: in index order they are the image, moved, not copied.
-    let mut sums: Vec<(usize, PixelSum)> = rendered.into_iter().flatten().collect();
-    sums.sort_unstable_by_key(|(i, _)| *i);
-    let sums: Vec<PixelSum> = sums.into_iter().map(|(_, s)| s).collect();
-    Image::from_sums(w, h, &sums, spp)
+    let (w, h) = (b.width(), b.height());
+    let empty = PixelSum::new(bands);
+    let mut sums = vec![empty; w * h];
+    let mut finished = vec![false; w * h];
+    for (&(tx, ty), tile) in tiles.iter().zip(rendered) {
+        let Some(tile) = tile else { continue };
+        let xs = tx * TILE..((tx + 1) * TILE).min(w);
+        let mut tile = tile.into_iter();
+        for y in ty * TILE..((ty + 1) * TILE).min(h) {
+            for x in xs.clone() {
+                sums[y * w + x] = tile.next().expect("a sum per pixel of the tile");
+                finished[y * w + x] = true;
+            }
+        }
+    }
+    let mut image = Image::from_sums(b, full, &sums, part.samples.clone());
+    if finished.iter().any(|f| !f) {
+        image.finished = Some(finished);
+    }
+    image
 }

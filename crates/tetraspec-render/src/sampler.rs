@@ -1,22 +1,50 @@
-//! Random numbers for paths: one PCG32 stream per pixel, so an image depends only on the seed,
-//! never on how pixels were shared among threads.
+//! Random numbers for paths: one PCG32 stream per sample of a pixel, keyed by the render's
+//! seed, the pixel and the sample's index. Sample `s` of pixel `p` draws the same numbers
+//! whichever other samples and pixels are rendered, in whatever order and on whatever
+//! thread: a tile or a range of samples rendered alone is exactly that part of the full
+//! render.
 
 use rand::Rng;
 use rand_pcg::Pcg32;
+use tetraspec::random::SplitMix64;
 
-/// A pixel's random number generator.
+/// The generator of one sample of one pixel.
 #[derive(Clone, Debug)]
 pub struct Sampler {
     rng: Pcg32,
 }
 
+/// 64 bits hashed from a seed and two indices: SplitMix64 applied to each in turn, so that
+/// nearby pixels and samples start far apart.
+fn hash(seed: u64, a: u64, b: u64) -> u64 {
+    let mut h = SplitMix64::new(seed).next_u64();
+    h = SplitMix64::new(h ^ a).next_u64();
+    SplitMix64::new(h ^ b).next_u64()
+}
+
 impl Sampler {
-    /// The generator of pixel `index` for a render seed.
-    pub fn for_pixel(seed: u64, index: u64) -> Self {
-        // Distinct streams per pixel; the state mixed so neighbours do not start alike.
-        let state =
-            tetraspec::random::SplitMix64::new(seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15)).next_u64();
-        Sampler { rng: Pcg32::new(state, index.wrapping_mul(2).wrapping_add(1)) }
+    /// The generator of sample `sample` of pixel `pixel` (its index in the full image, rows
+    /// from the top) for a render seed.
+    ///
+    /// ```
+    /// use tetraspec_render::sampler::Sampler;
+    ///
+    /// let mut a = Sampler::for_sample(7, 1000, 3);
+    /// let mut b = Sampler::for_sample(7, 1000, 3);
+    /// assert_eq!(a.uniform(), b.uniform());
+    /// assert_ne!(Sampler::for_sample(7, 1000, 4).uniform(), Sampler::for_sample(7, 1001, 3).uniform());
+    /// ```
+    pub fn for_sample(seed: u64, pixel: u64, sample: u64) -> Self {
+        let state = hash(seed, pixel, sample);
+        // The stream (odd increment) from the pixel, the state from all three.
+        Sampler { rng: Pcg32::new(state, pixel.wrapping_mul(2).wrapping_add(1)) }
+    }
+
+    /// The pixel's shift of its stratified hero wavelengths (a Cranley-Patterson rotation),
+    /// in [0, 1): the same for every sample of the pixel, so that the strata of its samples
+    /// are those of the full render whichever samples are rendered.
+    pub fn pixel_shift(seed: u64, pixel: u64) -> f32 {
+        Sampler { rng: Pcg32::new(hash(seed, pixel, u64::MAX), 0xda3e_39cb_94b9_5bdb) }.uniform()
     }
 
     /// A uniform number in [0, 1).
@@ -29,5 +57,33 @@ impl Sampler {
     #[inline]
     pub fn uniform2(&mut self) -> glam::Vec2 {
         glam::Vec2::new(self.uniform(), self.uniform())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_of_neighbouring_samples_and_pixels_are_uncorrelated() {
+        // Mean of the product of the first numbers of neighbours: 1/4 if independent.
+        let n = 20_000;
+        let mut by_sample = 0.0;
+        let mut by_pixel = 0.0;
+        for i in 0..n {
+            let first = |p, s| Sampler::for_sample(1, p, s).uniform() as f64;
+            by_sample += first(i, 0) * first(i, 1);
+            by_pixel += first(i, 0) * first(i + 1, 0);
+        }
+        for m in [by_sample / n as f64, by_pixel / n as f64] {
+            assert!((m - 0.25).abs() < 0.01, "{m}");
+        }
+    }
+
+    #[test]
+    fn pixel_shifts_are_uniform() {
+        let n = 20_000;
+        let mean: f64 = (0..n).map(|p| Sampler::pixel_shift(3, p) as f64).sum::<f64>() / n as f64;
+        assert!((mean - 0.5).abs() < 0.01, "{mean}");
     }
 }

@@ -369,3 +369,86 @@ fn light_gathered_before_a_diffraction_keeps_its_colour() {
     assert!((xg - xb).abs() < 0.002 && (yg - yb).abs() < 0.002, "chromaticity ({xg}, {yg}) vs ({xb}, {yb})");
     assert!((lum_g / lum_b - 1.0).abs() < 0.02, "luminance {lum_g} vs {lum_b}");
 }
+
+#[test]
+fn tiles_and_sample_passes_reproduce_the_full_render() {
+    use std::sync::atomic::AtomicBool;
+    use tetraspec_render::film::PixelBounds;
+    use tetraspec_render::render::{Part, render_part};
+
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell-box.toml");
+    let mut s = file::read(Path::new(path)).unwrap();
+    // Sides that are no multiple of the tile, so that tiles of the parts differ from the full's.
+    s.set_camera(s.camera().with_resolution(37, 21));
+    s.settings_mut().spp = 6;
+    let bands = Some(Bands { count: 8 });
+    let never = AtomicBool::new(false);
+    let full = render(&s, bands, &|_| {});
+    let band = |img: &Image, i: usize| img.spectral.as_ref().unwrap().1[i * 8..(i + 1) * 8].to_vec();
+
+    let crops = [[0.0, 0.5, 0.0, 0.5], [0.5, 1.0, 0.0, 0.5], [0.0, 0.5, 0.5, 1.0], [0.5, 1.0, 0.5, 1.0]];
+    let mut covered = vec![0; 37 * 21];
+    for crop in crops {
+        let pixels = PixelBounds::from_crop(37, 21, crop);
+        let tile = render_part(&s, bands, &Part { pixels, samples: 0..6 }, &never, &|_| {});
+        assert_eq!(
+            (tile.width, tile.height, tile.bounds, tile.full),
+            (pixels.width(), pixels.height(), pixels, (37, 21))
+        );
+        for y in pixels.y0..pixels.y1 {
+            for x in pixels.x0..pixels.x1 {
+                let (i, j) = (y * 37 + x, (y - pixels.y0) * pixels.width() + x - pixels.x0);
+                assert_eq!(tile.xyz[j], full.xyz[i], "pixel ({x}, {y}) of tile {crop:?}");
+                assert_eq!(band(&tile, j), band(&full, i));
+                covered[i] += 1;
+            }
+        }
+    }
+    assert!(covered.iter().all(|&c| c == 1), "the crops tile the image");
+
+    let whole = PixelBounds::full(37, 21);
+    let a = render_part(&s, bands, &Part { pixels: whole, samples: 0..2 }, &never, &|_| {});
+    let b = render_part(&s, bands, &Part { pixels: whole, samples: 2..6 }, &never, &|_| {});
+    assert_eq!((a.samples.clone(), b.samples.clone()), (0..2, 2..6));
+    let mut worst = 0f64;
+    for i in 0..37 * 21 {
+        for c in 0..3 {
+            let merged = (2.0 * f64::from(a.xyz[i][c]) + 4.0 * f64::from(b.xyz[i][c])) / 6.0;
+            let want = f64::from(full.xyz[i][c]);
+            worst = worst.max((merged - want).abs() / want.abs().max(1e-3));
+        }
+    }
+    assert!(worst < 1e-6, "passes merged differ from the full render by {worst:e} (relative)");
+    assert_ne!(a.xyz, full.xyz, "a pass alone is not the full render");
+}
+
+#[test]
+fn a_stopped_render_says_which_pixels_it_finished() {
+    use std::sync::atomic::AtomicBool;
+    use tetraspec_render::render::{Part, render_part};
+
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/cornell-box.toml");
+    let mut s = file::read(Path::new(path)).unwrap();
+    s.set_camera(s.camera().with_resolution(40, 40));
+    s.settings_mut().spp = 2;
+    let full = render(&s, None, &|_| {});
+    let stop = AtomicBool::new(false);
+    // Stop once the first tile is done: the tiles started after that are left.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let img = one.install(|| {
+        render_part(&s, None, &Part::whole(&s), &stop, &|_| {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed)
+        })
+    });
+    let finished = img.finished.as_ref().expect("a stopped render is partial");
+    let n = finished.iter().filter(|&&f| f).count();
+    assert_eq!(n, 16 * 16, "one tile finished");
+    for (i, &f) in finished.iter().enumerate() {
+        if f {
+            assert_eq!(img.xyz[i], full.xyz[i]);
+        } else {
+            assert_eq!(img.xyz[i], [0.0; 3]);
+        }
+    }
+    assert!(full.finished.is_none());
+}
