@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use crate::film::{Bands, Image, PixelBounds, PixelSum};
 use crate::integrator::radiance;
 use crate::sampler::Sampler;
-use crate::scene::Scene;
+use crate::scene::{Accelerated, BruteForce, Scene, Trace};
 use crate::spectral::{Cmf, Wavelengths};
 
 /// Side of a square tile, pixels.
@@ -95,35 +95,19 @@ pub fn render_part(
         (0..b.height().div_ceil(TILE)).flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty))).collect();
     let cmf = Cmf::cie1931();
     let done = AtomicU64::new(0);
-    let spp = scene.settings().spp;
-    let seed = scene.settings().seed;
     let rendered: Vec<Option<Vec<PixelSum>>> = tiles
         .par_iter()
         .map(|&(tx, ty)| {
             if stop.load(Ordering::Relaxed) {
                 return None;
             }
-            let mut out = Vec::with_capacity(TILE * TILE);
-            for y in b.y0 + ty * TILE..(b.y0 + (ty + 1) * TILE).min(b.y1) {
-                for x in b.x0 + tx * TILE..(b.x0 + (tx + 1) * TILE).min(b.x1) {
-                    let index = (y * full.0 + x) as u64;
-                    let shift = Sampler::pixel_shift(seed, index);
-                    let mut sum = PixelSum::new(bands);
-                    for s in part.samples.clone() {
-                        let mut sampler = Sampler::for_sample(seed, index, u64::from(s));
-                        // Stratified over all the pixel's samples, rotated by the pixel's shift.
-                        let u = (shift + (s as f32 + 0.5) / spp as f32).fract();
-                        let mut wl = Wavelengths::sample(u);
-                        let p = Vec2::new(x as f32, y as f32) + sampler.uniform2();
-                        let ray = scene.camera().ray(p);
-                        let l = radiance(scene, ray, &mut wl, &mut sampler);
-                        if l.is_finite() {
-                            sum.add(&cmf, &wl, l);
-                        }
-                    }
-                    out.push(sum);
-                }
-            }
+            let x = b.x0 + tx * TILE..(b.x0 + (tx + 1) * TILE).min(b.x1);
+            let y = b.y0 + ty * TILE..(b.y0 + (ty + 1) * TILE).min(b.y1);
+            let out = if scene.brute_force() {
+                render_tile::<BruteForce>(scene, bands, &cmf, x, y, &part.samples)
+            } else {
+                render_tile::<Accelerated>(scene, bands, &cmf, x, y, &part.samples)
+            };
             let n = done.fetch_add(out.len() as u64, Ordering::Relaxed) + out.len() as u64;
             progress(n);
             Some(out)
@@ -149,4 +133,40 @@ pub fn render_part(
         image.finished = Some(finished);
     }
     image
+}
+
+/// The sums of the pixels in columns `xs` and rows `ys` over `samples`, row by row.
+fn render_tile<T: Trace>(
+    scene: &Scene,
+    bands: Option<Bands>,
+    cmf: &Cmf,
+    xs: Range<usize>,
+    ys: Range<usize>,
+    samples: &Range<u32>,
+) -> Vec<PixelSum> {
+    let width = scene.camera().width() as usize;
+    let spp = scene.settings().spp;
+    let seed = scene.settings().seed;
+    let mut out = Vec::with_capacity(xs.len() * ys.len());
+    for y in ys {
+        for x in xs.clone() {
+            let index = (y * width + x) as u64;
+            let shift = Sampler::pixel_shift(seed, index);
+            let mut sum = PixelSum::new(bands);
+            for s in samples.clone() {
+                let mut sampler = Sampler::for_sample(seed, index, u64::from(s));
+                // Stratified over all the pixel's samples, rotated by the pixel's shift.
+                let u = (shift + (s as f32 + 0.5) / spp as f32).fract();
+                let mut wl = Wavelengths::sample(u);
+                let p = Vec2::new(x as f32, y as f32) + sampler.uniform2();
+                let ray = scene.camera().ray(p);
+                let l = radiance::<T>(scene, ray, &mut wl, &mut sampler);
+                if l.is_finite() {
+                    sum.add(cmf, &wl, l);
+                }
+            }
+            out.push(sum);
+        }
+    }
+    out
 }

@@ -2,8 +2,11 @@
 //! seed, the pixel and the sample's index. Sample `s` of pixel `p` draws the same numbers
 //! whichever other samples and pixels are rendered, in whatever order and on whatever
 //! thread: a tile or a range of samples rendered alone is exactly that part of the full
-//! render.
+//! render. Also the sampling helpers materials and integrators share.
 
+use std::f32::consts::PI;
+
+use glam::{Vec2, Vec3A};
 use rand::Rng;
 use rand_pcg::Pcg32;
 use tetraspec::random::SplitMix64;
@@ -58,6 +61,30 @@ impl Sampler {
     pub fn uniform2(&mut self) -> glam::Vec2 {
         glam::Vec2::new(self.uniform(), self.uniform())
     }
+}
+
+/// Power heuristic (beta = 2) weight of a strategy of density `a` against one of density `b`.
+#[inline]
+pub fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 > 0.0 { a2 / (a2 + b2) } else { 0.0 }
+}
+
+/// Cosine-weighted direction about +z, and its density.
+#[inline]
+pub fn cosine_hemisphere(u: Vec2) -> (Vec3A, f32) {
+    // Concentric map (Shirley and Chiu 1997) of the square to the disk, lifted to the hemisphere.
+    let a = 2.0 * u - Vec2::ONE;
+    let (r, phi) = if a == Vec2::ZERO {
+        (0.0, 0.0)
+    } else if a.x.abs() > a.y.abs() {
+        (a.x, PI / 4.0 * (a.y / a.x))
+    } else {
+        (a.y, PI / 2.0 - PI / 4.0 * (a.x / a.y))
+    };
+    let (x, y) = (r * phi.cos(), r * phi.sin());
+    let z = (1.0 - x * x - y * y).max(0.0).sqrt();
+    (Vec3A::new(x, y, z), z / PI)
 }
 
 #[cfg(test)]

@@ -452,3 +452,17 @@ fn a_stopped_render_says_which_pixels_it_finished() {
     }
     assert!(full.finished.is_none());
 }
+
+#[test]
+fn the_brute_force_reference_renders_the_image_the_bvh_does() {
+    for name in ["cornell-box", "fig4c-cd-sphere"] {
+        let path = format!("{}/../../scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let mut s = file::read(Path::new(&path)).unwrap();
+        s.set_camera(s.camera().with_resolution(24, 18));
+        s.settings_mut().spp = 2;
+        let fast = render(&s, None, &|_| {});
+        s.set_brute_force(true);
+        let reference = render(&s, None, &|_| {});
+        assert_eq!(fast, reference, "{name}");
+    }
+}

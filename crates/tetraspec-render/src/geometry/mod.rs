@@ -40,6 +40,10 @@ pub struct Hit {
     pub point: Vec3A,
     /// The surface's geometric normal as the shape orients it (outward, or the side that emits).
     pub normal: Vec3A,
+    /// A unit tangent, in the surface at the point: for a disk the radial direction from its
+    /// centre (a CD's grating vector, across its tracks), for other shapes the first tangent of
+    /// [`Frame::new`] around the normal.
+    pub tangent: Vec3A,
     /// Texture coordinates.
     pub uv: Vec2,
     /// Index of the primitive, in the BVH's order ([`crate::scene::Scene::primitive`]).

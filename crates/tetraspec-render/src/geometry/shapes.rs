@@ -303,22 +303,28 @@ impl Primitive {
     /// The hit at distance `t` along `ray` (which must be a hit of this primitive).
     pub fn hit(&self, ray: &Ray, t: f32, index: u32) -> Hit {
         let point = ray.at(t);
-        let (normal, uv, point) = match &self.shape {
+        let (normal, tangent, uv, point) = match &self.shape {
             Shape::Triangle(tri) => {
                 // Recompute barycentrics at the hit: cheaper than carrying them through the BVH.
                 let (u, v) =
                     tri.intersect(&Ray { t_max: f32::INFINITY, ..*ray }).map_or((0.0, 0.0), |h| (h.1, h.2));
                 let (p, uv) = tri.point_uv(u, v);
-                (tri.normal(), uv, p)
+                let n = tri.normal();
+                (n, super::Frame::new(n).s, uv, p)
             }
             Shape::Quad(q) => {
                 let (u, v) =
                     q.intersect(&Ray { t_max: f32::INFINITY, ..*ray }).map_or((0.0, 0.0), |h| (h.1, h.2));
-                (q.n, q.uv0 + u * q.duv[0] + v * q.duv[1], q.p0 + u * q.e1 + v * q.e2)
+                (
+                    q.n,
+                    super::Frame::new(q.n).s,
+                    q.uv0 + u * q.duv[0] + v * q.duv[1],
+                    q.p0 + u * q.e1 + v * q.e2,
+                )
             }
             Shape::Sphere(s) => {
                 let n = (point - s.centre).normalize_or_zero();
-                (n, s.uv(n), s.centre + s.radius * n)
+                (n, super::Frame::new(n).s, s.uv(n), s.centre + s.radius * n)
             }
             Shape::Disk(d) => {
                 let f = super::Frame::new(d.normal);
@@ -326,10 +332,12 @@ impl Primitive {
                 let (x, y) = (q.dot(f.s), q.dot(f.t));
                 let r = (x * x + y * y).sqrt() / d.radius;
                 let uv = Vec2::new(0.5 + y.atan2(x) / (2.0 * PI), r);
-                (d.normal, uv, point)
+                // In the plane, away from the centre (any in-plane direction at the centre).
+                let radial = (q - q.dot(d.normal) * d.normal).try_normalize().unwrap_or(f.s);
+                (d.normal, radial, uv, point)
             }
         };
-        Hit { t, point, normal, uv, shape: index }
+        Hit { t, point, normal, tangent, uv, shape: index }
     }
 }
 

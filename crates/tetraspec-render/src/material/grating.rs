@@ -43,9 +43,11 @@
 
 use std::f32::consts::PI;
 
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 
+use super::bsdf::BsdfSample;
 use super::conductor::Metal;
+use crate::spectral::Wavelengths;
 
 /// The largest pitch accepted, nm: it keeps every propagating order within [`MAX_ORDER`].
 pub const MAX_PITCH_NM: f32 = 5000.0;
@@ -55,7 +57,8 @@ pub const MAX_ORDER: i32 = 27;
 /// Room for every order `-MAX_ORDER..=MAX_ORDER`.
 pub const ORDERS: usize = 2 * MAX_ORDER as usize + 1;
 
-/// A reflection grating with concentric tracks around `centre`.
+/// A reflection grating whose tracks run across the grating vector of each point (the radial
+/// direction of a disc: concentric tracks).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grating {
     /// Track pitch, nm.
@@ -134,12 +137,40 @@ impl Grating {
         count
     }
 
-    /// The radial unit vector at `point` of a disc centred at `centre` with normal `n`
-    /// (any in-plane direction at the centre itself).
-    pub fn radial(point: Vec3A, centre: Vec3A, n: Vec3A) -> Vec3A {
-        let q = point - centre;
-        let r = q - q.dot(n) * n;
-        r.try_normalize().unwrap_or_else(|| crate::geometry::Frame::new(n).s)
+    /// Chooses an order for the hero wavelength with probability proportional to its
+    /// efficiency (`u` uniform in [0, 1)), for a path leaving along `wo` from a point whose
+    /// facing normal is `n` and grating vector `r` (see [the module](self) and
+    /// [`BsdfSample`]). `None` when no order carries light.
+    pub fn sample(&self, wo: Vec3A, n: Vec3A, r: Vec3A, wl: &Wavelengths, u: f32) -> Option<BsdfSample> {
+        let w_in = -wo;
+        let mut orders = [Order { m: 0, direction: Vec3A::ZERO, efficiency: 0.0 }; ORDERS];
+        let k = self.orders(w_in, n, r, wl.lambda[0], &mut orders);
+        let total: f32 = orders[..k].iter().map(|o| o.efficiency).sum();
+        if total.is_nan() || total <= 0.0 {
+            return None;
+        }
+        let mut u = u * total;
+        let chosen = orders[..k]
+            .iter()
+            .find(|o| {
+                u -= o.efficiency;
+                u < 0.0
+            })
+            // Rounding can leave u >= 0 past the last order: the last that carries light.
+            .or_else(|| orders[..k].iter().rev().find(|o| o.efficiency > 0.0))
+            .expect("total > 0, so some order carries light");
+        let p = chosen.efficiency / total;
+        let cos_in = wo.dot(n);
+        let (weight, terminates_secondary) = if chosen.m == 0 {
+            let f = wl.lambda.map(|lambda| {
+                self.efficiency(0, lambda, cos_in, cos_in) * self.metal.reflectance(lambda, cos_in)
+            });
+            (Vec4::from_array(f) / p, false)
+        } else {
+            let f = chosen.efficiency * self.metal.reflectance(wl.lambda[0], cos_in);
+            (Vec4::new(f / p, 0.0, 0.0, 0.0), true)
+        };
+        Some(BsdfSample { wi: chosen.direction, weight, pdf: 0.0, delta: true, terminates_secondary })
     }
 }
 

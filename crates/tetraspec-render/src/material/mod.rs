@@ -1,12 +1,18 @@
 //! What surfaces do with light: diffuse (constant spectrum or RGB texture), mirror, smooth
 //! metal, and the CD-ROM grating.
 //!
+//! A [`Material`] is what a scene holds; at a hit it becomes a [`Bsdf`] (textures looked up at
+//! the path's wavelengths), which the integrator asks to sample, evaluate and give densities
+//! ([`bsdf`]); it never looks inside. A new material is a variant here, its [`Bsdf`] and the
+//! scene file's name for it.
+//!
 //! RGB colours and texels become reflectances through a tetraspec table
 //! ([`tetraspec::methods::RgbToSpectrum`], the default sRGB grid unless the scene names
 //! another): a texture is looked up per texel and per wavelength at every hit; a constant RGB
 //! colour is looked up once on the canonical grid, which gives the same values (the table is
 //! linear between its 5 nm samples).
 
+pub mod bsdf;
 pub mod conductor;
 pub mod grating;
 
@@ -18,6 +24,7 @@ use tetraspec::methods::RgbToSpectrum;
 use crate::spectral::{Sampled, Spd, Wavelengths};
 use crate::texture::Texture;
 
+pub use bsdf::{Bsdf, BsdfSample, ShadingPoint};
 pub use conductor::Metal;
 pub use grating::Grating;
 
@@ -89,4 +96,19 @@ pub enum Material {
     Grating(Box<Grating>),
     /// Absorbs everything (an emitter's back, say).
     Black,
+}
+
+impl Material {
+    /// The material at a shading point for the path's wavelengths; `None` for one that
+    /// absorbs everything.
+    #[inline]
+    pub fn bsdf(&self, at: ShadingPoint, wl: &Wavelengths) -> Option<Bsdf<'_>> {
+        Some(match self {
+            Material::Diffuse(refl) => Bsdf::Diffuse { at, r: refl.sample(at.uv, wl) },
+            Material::Mirror(s) => Bsdf::Mirror { at, r: s.sample(wl) },
+            Material::Conductor(metal) => Bsdf::Conductor { at, metal },
+            Material::Grating(grating) => Bsdf::Grating { at, grating },
+            Material::Black => return None,
+        })
+    }
 }

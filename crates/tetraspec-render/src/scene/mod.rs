@@ -3,7 +3,6 @@
 
 pub mod file;
 
-use std::f32::consts::PI;
 use std::path::PathBuf;
 
 use glam::{Vec2, Vec3A};
@@ -202,23 +201,15 @@ impl Scene {
     }
 
     /// Tests every primitive for every ray instead of using the BVH (same image, slower: the
-    /// baseline of the render benchmark).
+    /// baseline of the render benchmark). Read once per render ([`Scene::brute_force`]).
     pub fn set_brute_force(&mut self, on: bool) {
         self.brute_force = on;
     }
 
-    /// The nearest hit along `ray`.
-    #[inline]
-    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let hit =
-            if self.brute_force { self.bvh.intersect_brute_force(ray) } else { self.bvh.intersect(ray) };
-        hit.map(|(t, i)| self.bvh.primitives()[i as usize].hit(ray, t, i))
-    }
-
-    /// Whether anything lies between `ray.origin` and distance `ray.t_max`.
-    #[inline]
-    pub fn occluded(&self, ray: &Ray) -> bool {
-        if self.brute_force { self.bvh.occluded_brute_force(ray) } else { self.bvh.occluded(ray) }
+    /// Whether renders trace rays by testing every primitive ([`BruteForce`]) instead of with
+    /// the BVH ([`Accelerated`]).
+    pub fn brute_force(&self) -> bool {
+        self.brute_force
     }
 
     /// A primitive by the index a [`Hit`] carries.
@@ -276,26 +267,39 @@ impl Scene {
     }
 }
 
-/// Power heuristic (beta = 2) weight of a strategy of density `a` against one of density `b`.
-#[inline]
-pub fn power_heuristic(a: f32, b: f32) -> f32 {
-    let (a2, b2) = (a * a, b * b);
-    if a2 + b2 > 0.0 { a2 / (a2 + b2) } else { 0.0 }
+/// How rays find what they hit. The integrator is generic over it, so the choice between the
+/// BVH and the brute-force reference is made once per render, not tested on every ray.
+pub trait Trace {
+    /// The nearest hit along `ray`.
+    fn intersect(scene: &Scene, ray: &Ray) -> Option<Hit>;
+    /// Whether anything lies between `ray.origin` and distance `ray.t_max`.
+    fn occluded(scene: &Scene, ray: &Ray) -> bool;
 }
 
-/// Cosine-weighted direction about +z, and its density.
-#[inline]
-pub fn cosine_hemisphere(u: Vec2) -> (Vec3A, f32) {
-    // Concentric map (Shirley and Chiu 1997) of the square to the disk, lifted to the hemisphere.
-    let a = 2.0 * u - Vec2::ONE;
-    let (r, phi) = if a == Vec2::ZERO {
-        (0.0, 0.0)
-    } else if a.x.abs() > a.y.abs() {
-        (a.x, PI / 4.0 * (a.y / a.x))
-    } else {
-        (a.y, PI / 2.0 - PI / 4.0 * (a.x / a.y))
-    };
-    let (x, y) = (r * phi.cos(), r * phi.sin());
-    let z = (1.0 - x * x - y * y).max(0.0).sqrt();
-    (Vec3A::new(x, y, z), z / PI)
+/// Rays traced through the scene's BVH.
+pub struct Accelerated;
+
+/// Rays tested against every primitive: the reference the BVH must agree with.
+pub struct BruteForce;
+
+impl Trace for Accelerated {
+    #[inline]
+    fn intersect(scene: &Scene, ray: &Ray) -> Option<Hit> {
+        scene.bvh.intersect(ray).map(|(t, i)| scene.bvh.primitives()[i as usize].hit(ray, t, i))
+    }
+
+    #[inline]
+    fn occluded(scene: &Scene, ray: &Ray) -> bool {
+        scene.bvh.occluded(ray)
+    }
+}
+
+impl Trace for BruteForce {
+    fn intersect(scene: &Scene, ray: &Ray) -> Option<Hit> {
+        scene.bvh.intersect_brute_force(ray).map(|(t, i)| scene.bvh.primitives()[i as usize].hit(ray, t, i))
+    }
+
+    fn occluded(scene: &Scene, ray: &Ray) -> bool {
+        scene.bvh.occluded_brute_force(ray)
+    }
 }
