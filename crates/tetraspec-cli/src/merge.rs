@@ -65,6 +65,9 @@ struct Piece {
 
 /// The most pixels a merged image may have: as many as a render may.
 const MAX_PIXELS: u64 = tetraspec_render::scene::file::MAX_PIXELS;
+/// The most values a piece may hold: a render's spectral film keeps at most 2^28 band values,
+/// plus R, G, B (and A) per pixel.
+const MAX_VALUES: u64 = (1 << 28) + 4 * MAX_PIXELS;
 
 fn read_piece(path: &Path) -> Result<Piece> {
     let shown = path.display();
@@ -116,6 +119,16 @@ fn read_piece(path: &Path) -> Result<Piece> {
     }
     let mut channels: Vec<String> = header.channels.list.iter().map(|c| c.name.to_string()).collect();
     channels.sort();
+    // What reading it allocates, checked before: as much as a render's spectral output holds.
+    let values = (bounds.width() * bounds.height()) as u64 * channels.len() as u64;
+    if values > MAX_VALUES {
+        bail!(
+            "{shown}: {} channels of {} x {} pixels is more than a render writes (at most {MAX_VALUES} values)",
+            channels.len(),
+            bounds.width(),
+            bounds.height()
+        );
+    }
     Ok(Piece { path: path.to_path_buf(), bounds, display: (dw, dh), samples, scene, settings, channels })
 }
 
