@@ -121,6 +121,29 @@ impl RgbSpace {
     pub fn nominal_xyz_to_rgb(self) -> DMat3 {
         self.nominal_rgb_to_xyz().inverse()
     }
+
+    /// The matrix taking linear RGB of `self` to linear RGB of `to`: through XYZ with the
+    /// nominal matrices, Bradford-adapted where the whites differ (ACEScg's white and D65) so
+    /// that white stays white; the identity for the same space.
+    ///
+    /// ```
+    /// use glam::DVec3;
+    /// use tetraspec::color::RgbSpace;
+    ///
+    /// // sRGB red lies inside Display P3.
+    /// let red = RgbSpace::Srgb.conversion_to(RgbSpace::DisplayP3) * DVec3::X;
+    /// assert!((red - DVec3::new(0.82246, 0.03319, 0.01708)).abs().max_element() < 1e-5);
+    /// ```
+    pub fn conversion_to(self, to: RgbSpace) -> DMat3 {
+        if self == to {
+            return DMat3::IDENTITY;
+        }
+        let mut to_xyz = self.nominal_rgb_to_xyz();
+        if self.white() != to.white() {
+            to_xyz = super::bradford(self.nominal_white(), to.nominal_white()) * to_xyz;
+        }
+        to.nominal_xyz_to_rgb() * to_xyz
+    }
 }
 
 impl fmt::Display for RgbSpace {
@@ -269,6 +292,26 @@ mod tests {
                 assert!((xyy.x - p.x).abs() < 1e-14 && (xyy.y - p.y).abs() < 1e-14, "{space} primary {i}");
             }
         }
+    }
+
+    #[test]
+    fn conversions_match_published_matrices_and_keep_white() {
+        // sRGB to Display P3 as CSS Color 4 has it (rounded to 6 decimals: its last digit
+        // differs by rounding in its derivation), to Rec.2020 as BT.2087 publishes it.
+        let srgb_to_p3 =
+            [[0.822462, 0.177538, 0.0], [0.033194, 0.966806, 0.0], [0.017083, 0.072397, 0.910520]];
+        assert_rounds_to(RgbSpace::Srgb.conversion_to(RgbSpace::DisplayP3), srgb_to_p3, 6, "sRGB to P3");
+        let srgb_to_2020 = [[0.6274, 0.3293, 0.0433], [0.0691, 0.9195, 0.0114], [0.0164, 0.0880, 0.8956]];
+        assert_rounds_to(RgbSpace::Srgb.conversion_to(RgbSpace::Rec2020), srgb_to_2020, 4, "sRGB to 2020");
+        for from in RgbSpace::ALL {
+            for to in RgbSpace::ALL {
+                let m = from.conversion_to(to);
+                assert!((m * DVec3::ONE - DVec3::ONE).abs().max_element() < 1e-12, "{from} -> {to}");
+                let back = to.conversion_to(from) * m;
+                assert!((back - DMat3::IDENTITY).to_cols_array().iter().all(|v| v.abs() < 1e-12));
+            }
+        }
+        assert_eq!(RgbSpace::AcesCg.conversion_to(RgbSpace::AcesCg), DMat3::IDENTITY);
     }
 
     #[test]
