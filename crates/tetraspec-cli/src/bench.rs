@@ -349,7 +349,19 @@ fn test_image(size: usize) -> tetraspec_render::texture::RgbaImage {
             }
         })
         .collect();
-    tetraspec_render::texture::RgbaImage { width: size, height: size, alpha: false, pixels }
+    let encoding = tetraspec_render::texture::ColorEncoding {
+        space: RgbSpace::Srgb,
+        transfer: tetraspec_render::texture::Transfer::Linear,
+        source: "generated".into(),
+    };
+    tetraspec_render::texture::RgbaImage {
+        width: size,
+        height: size,
+        alpha: false,
+        pixels,
+        encoding,
+        overridden: None,
+    }
 }
 
 /// One row of `bench convert`: a method and a layout, timed.

@@ -126,6 +126,7 @@ struct MaterialSpec {
     spectrum: Option<String>,
     named: Option<String>,
     texture: Option<String>,
+    space: Option<String>,
     metal: Option<String>,
     pitch_um: Option<f32>,
     pit_depth_nm: Option<f32>,
@@ -447,6 +448,9 @@ impl Context<'_> {
             1 => {}
             _ => return Err(self.at(span, name, "", format!("give only one of {ONE_OF}"))),
         }
+        if m.space.is_some() && m.texture.is_none() {
+            return Err(self.at(span, name, "space", "says how to read a `texture`: give it with one"));
+        }
         if let Some(rgb) = m.rgb {
             if rgb.iter().any(|v| !(0.0..=MAX_RGB).contains(v)) {
                 return Err(self.at(span, name, "rgb", format!("components must be from 0 to {MAX_RGB:e}")));
@@ -494,7 +498,20 @@ impl Context<'_> {
             );
         }
         let t = m.texture.as_deref().unwrap_or_default();
-        let texture = Texture::read(&self.resolve(t)).map_err(|e| self.at(span, name, "texture", e))?;
+        let assume = m
+            .space
+            .as_deref()
+            .map(str::parse::<RgbSpace>)
+            .transpose()
+            .map_err(|e| self.at(span, name, "space", e))?;
+        // The texels are taken in the table's space: the file's colours are converted to it.
+        let (texture, _, overridden) = Texture::read_in(&self.resolve(t), table.space(), assume)
+            .map_err(|e| self.at(span, name, "texture", e))?;
+        if let (Some(space), Some(tag)) = (assume, overridden) {
+            self.warnings.borrow_mut().push(format!(
+                "material '{name}': texture {t} is read as {space} (its `space`), not as the file says: {tag}"
+            ));
+        }
         let outside = texture.texels().iter().filter(|&&c| !tetraspec::tables::inside_cube(c)).count();
         if outside > 0 {
             self.warnings.borrow_mut().push(format!(
@@ -551,6 +568,7 @@ impl Context<'_> {
                 ("spectrum", m.spectrum.is_some()),
                 ("named", m.named.is_some()),
                 ("texture", m.texture.is_some()),
+                ("space", m.space.is_some()),
                 ("metal", m.metal.is_some()),
                 ("pitch_um", m.pitch_um.is_some()),
                 ("pit_depth_nm", m.pit_depth_nm.is_some()),
@@ -572,7 +590,7 @@ impl Context<'_> {
         const REFLECTANCES: [&str; 6] = ["rgb", "hex", "reflectance", "spectrum", "named", "texture"];
         Ok(match m.kind {
             MaterialType::Diffuse => {
-                only(&REFLECTANCES)?;
+                only(&[&REFLECTANCES[..], &["space"]].concat())?;
                 Material::Diffuse(self.reflectance(m, span, name, table, None)?)
             }
             MaterialType::Mirror => {
@@ -1169,6 +1187,42 @@ mod tests {
             "{head}type = \"rectangle\"\nrotate_x = -360\nscale = 1e6\ntranslate = [0, 0, -1e6]\n{light}"
         );
         assert!(parse(&ok, Path::new("s.toml")).is_ok());
+    }
+
+    #[test]
+    fn textures_are_read_in_their_encoding_or_the_space_given() {
+        let dir = tempfile::tempdir().unwrap();
+        // A pure red tagged Display P3 (cICP 12/13/0/1): outside the sRGB table's cube.
+        let file = std::fs::File::create(dir.path().join("p3.png")).unwrap();
+        let mut encoder = png::Encoder::new(file, 1, 1);
+        encoder.set_color(png::ColorType::Rgb);
+        let mut writer = encoder.write_header().unwrap();
+        writer.write_chunk(png::chunk::ChunkType(*b"cICP"), &[12, 13, 0, 1]).unwrap();
+        writer.write_image_data(&[255, 0, 0]).unwrap();
+        writer.finish().unwrap();
+        let scene = |material: &str| {
+            let text = format!(
+                "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\n[materials.m]\ntype = \"diffuse\"\n{material}\n[[shapes]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n"
+            );
+            parse(&text, &dir.path().join("s.toml"))
+        };
+        let tagged = scene("texture = \"p3.png\"").unwrap();
+        assert_eq!(tagged.warnings().len(), 1, "{:?}", tagged.warnings());
+        assert!(
+            tagged.warnings()[0]
+                .contains("1 of 1 texels of texture p3.png lie outside the unit cube of srgb")
+        );
+        let given = scene("texture = \"p3.png\"\nspace = \"srgb\"").unwrap();
+        assert_eq!(
+            given.warnings(),
+            [
+                "material 'materials.m': texture p3.png is read as srgb (its `space`), not as the file says: display-p3, sRGB curve (PNG cICP 12/13/0/1)"
+            ]
+        );
+        let e = scene("texture = \"p3.png\"\nspace = \"xyz\"").err().unwrap().to_string();
+        assert!(e.contains("materials.m.space: unknown RGB space \"xyz\""), "{e}");
+        let e = scene("rgb = [1, 0, 0]\nspace = \"srgb\"").err().unwrap().to_string();
+        assert!(e.contains("materials.m.space: says how to read a `texture`"), "{e}");
     }
 
     #[test]
