@@ -387,7 +387,7 @@ fn convert(size: usize, direct_size: usize, as_json: bool) -> Result<()> {
     let small = test_image(direct_size);
     let settings = |half, compression| Settings {
         wavelengths_nm: crate::convert::parse_wavelengths("380:780:5").expect("the default grid"),
-        space: RgbSpace::Srgb,
+        space: None,
         encoding: Encoding { half, compression },
         force: true,
     };

@@ -5,19 +5,25 @@
 //! (see [`crate::spectral_exr`]), with the input's linear RGB as the `R`, `G`, `B` preview and
 //! its alpha, straight, as `A`.
 //!
-//! Inputs are read by [`tetraspec_render::texture::read_rgba`], the reader textures use:
-//! PNG or JPEG, 8 or 16 bits, grey or RGB, with or without alpha, taken as sRGB-encoded and
-//! decoded with the sRGB transfer function (embedded gamma or ICC profiles are not read);
-//! OpenEXR, the `R`, `G`, `B` (and `A` if present) channels of the first layer that has them,
-//! taken as linear. Sizes are checked against the input limits before pixels are allocated.
+//! Inputs are read by [`tetraspec_render::texture::read_rgba_as`], the reader textures use:
+//! PNG or JPEG, 8 or 16 bits, grey or RGB, with or without alpha; OpenEXR, the `R`, `G`, `B`
+//! (and `A` if present) channels of the first layer that has them. Each file's colour encoding
+//! (PNG `cICP`, `iCCP`, `sRGB`, `gAMA` and `cHRM`; a JPEG's ICC profile; OpenEXR
+//! `chromaticities`) says how its values become linear RGB of a space; a file that says
+//! nothing is sRGB (sRGB-encoded PNG and JPEG, linear OpenEXR). `--space` overrides: every
+//! input's values are then read as that space, as an untagged file's are. Sizes are checked
+//! against the input limits before pixels are allocated.
 //!
-//! The decoded RGB is taken as linear RGB of `--space`, sRGB for the common case, and looked
-//! up through the method's fast path ([`tetraspec::methods::Method::lookup`]). The header
-//! says how the spectra were made: `tetraspecMethod`, `tetraspecIlluminant`,
-//! `tetraspecObserver`, `tetraspecRgbSpace` and, for methods built from a base set,
-//! `tetraspecBaseFingerprint`. The input image is held in memory (16 bytes a pixel); the
-//! spectral output is produced and written strip by strip, in bounded memory, as `FLOAT` or
-//! (`--half`) `HALF` samples under the `--compression` asked for.
+//! The linear RGB is converted (a 3x3 matrix) to the working space, the table's for a table
+//! and the image's own for a direct method, and looked up through the method's fast path
+//! ([`tetraspec::methods::Method::lookup`]). The header says how the spectra were made:
+//! `tetraspecMethod`, `tetraspecIlluminant`, `tetraspecObserver`, `tetraspecRgbSpace` (the
+//! working space, also that of the `R`, `G`, `B` preview), `tetraspecInputEncoding` (how the
+//! input was read, e.g. `display-p3, sRGB curve (ICC profile 'Display P3')`) and, for
+//! methods built from a base set, `tetraspecBaseFingerprint`. The input image is held in
+//! memory (16 bytes a pixel); the spectral output is produced and written strip by strip, in
+//! bounded memory, as `FLOAT` or (`--half`) `HALF` samples under the `--compression` asked
+//! for.
 //!
 //! One call converts one input (`-o FILE`) or many (`--output-dir DIR`, each written as
 //! `DIR/<stem>.exr`). Every output is checked before any work: two inputs writing the same
@@ -40,7 +46,7 @@ use tetraspec::color::RgbSpace;
 use tetraspec::input::Limits;
 use tetraspec::methods::{Method, RgbToSpectrum};
 use tetraspec::spectrum::{SAMPLES, wavelength};
-use tetraspec_render::texture::{RgbaImage, read_rgba};
+use tetraspec_render::texture::{RgbaImage, read_rgba_as};
 
 use crate::output::{WriteFailure, check_writable};
 use crate::spectral_exr::{self, COMPRESSIONS, Encoding, Layout, Strip};
@@ -64,8 +70,9 @@ fn compression_parser() -> impl TypedValueParser<Value = Compression> {
 /// Arguments of `tetraspec convert`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct Args {
-    /// The images to convert: PNG or JPEG (sRGB-encoded, 8 or 16 bit, grey or RGB, optional
-    /// alpha) or OpenEXR (linear R, G, B and optional A). Several need --output-dir.
+    /// The images to convert: PNG or JPEG (8 or 16 bit, grey or RGB, optional alpha) or
+    /// OpenEXR (R, G, B and optional A), read in the colour encoding the file gives (see
+    /// --space). Several need --output-dir.
     #[arg(required = true, value_name = "INPUT")]
     pub inputs: Vec<PathBuf>,
     /// The spectral OpenEXR file to write, for one input.
@@ -90,9 +97,14 @@ pub struct Args {
     /// Replace the output files that exist.
     #[arg(long)]
     pub force: bool,
-    /// RGB working space of the image's (linear) values.
-    #[arg(long, default_value = "srgb", value_name = "SPACE")]
-    pub space: String,
+    /// Read every input as linear RGB of SPACE after the sRGB curve (PNG, JPEG) or as it is
+    /// (OpenEXR), whatever colour encoding the file gives (a note says when one is replaced).
+    /// Without it, each file's own encoding decides: PNG cICP, else iCCP, else sRGB, else gAMA
+    /// and cHRM; a JPEG's ICC profile; OpenEXR chromaticities. A file without one is sRGB; an
+    /// unsupported one (an unknown ICC profile, PQ, ...) is an error. Also the space of a table
+    /// baked in memory (sRGB without it).
+    #[arg(long, value_name = "SPACE")]
+    pub space: Option<String>,
     #[command(flatten)]
     pub method: crate::method::MethodArgs,
     #[command(flatten)]
@@ -115,8 +127,9 @@ pub struct Job {
 pub struct Settings {
     /// The band wavelengths, nm.
     pub wavelengths_nm: Vec<f64>,
-    /// The working space the decoded RGB is taken in.
-    pub space: RgbSpace,
+    /// The space every input is read in, whatever it says (`--space`); `None` to read each
+    /// as it says.
+    pub space: Option<RgbSpace>,
     /// The sample type and compression of the outputs.
     pub encoding: Encoding,
     /// Whether existing outputs are replaced.
@@ -128,7 +141,7 @@ impl Settings {
     pub fn from_args(args: &Args) -> Result<Settings> {
         Ok(Settings {
             wavelengths_nm: parse_wavelengths(&args.wavelengths)?,
-            space: args.space.parse()?,
+            space: args.space.as_deref().map(str::parse).transpose()?,
             encoding: Encoding { half: args.half, compression: args.compression },
             force: args.force,
         })
@@ -141,8 +154,10 @@ pub fn run(args: Args) -> Result<()> {
     let settings = Settings::from_args(&args)?;
     let jobs = plan_jobs(&args)?;
     let colorimeter = args.viewing.colorimeter()?;
-    let method = args.method.build(&colorimeter, &args.base, settings.space)?;
-    let attributes = provenance_attributes(method.as_ref(), settings.space);
+    // Inputs are converted to a table's space, whatever they are read in.
+    let method =
+        args.method.build_in(&colorimeter, &args.base, settings.space.unwrap_or(RgbSpace::Srgb), false)?;
+    let attributes = provenance_attributes(method.as_ref(), method.table_space().unwrap_or(RgbSpace::Srgb));
     convert(&jobs, &settings, method, &attributes)
 }
 
@@ -214,6 +229,10 @@ pub fn provenance_attributes(method: &dyn Method, space: RgbSpace) -> Vec<(Strin
     attributes
 }
 
+/// The header attribute saying how the input's values were read: its space, transfer
+/// function and what said so.
+pub const INPUT_ENCODING_ATTRIBUTE: &str = "tetraspecInputEncoding";
+
 /// The header attribute counting the pixels whose colour no reflectance has: clamped to a
 /// table's cube or mapped onto the base's hull before their spectra were made.
 pub const MAPPED_ATTRIBUTE: &str = "tetraspecMappedPixels";
@@ -221,11 +240,12 @@ pub const MAPPED_ATTRIBUTE: &str = "tetraspecMappedPixels";
 /// Longest error line of one input's failure in a batch.
 const MAX_MESSAGE: usize = 2000;
 
-/// Converts the `jobs` with `method`'s lookups in linear RGB of the settings' space, writing
-/// `attributes` into each header. One input's error is returned as it is; in a batch, each
-/// failing input is reported on its own line as it fails, the others are still converted,
-/// and the error returned names the failed inputs (a bad input if any input was bad, a
-/// [`WriteFailure`] if only outputs failed).
+/// Converts the `jobs` with `method`'s lookups, each input in the table's space or, for a
+/// direct method, its own, writing `attributes` into each header (`tetraspecRgbSpace` set to
+/// that space, `tetraspecInputEncoding` added). One input's error is returned as it is; in a
+/// batch, each failing input is reported on its own line as it fails, the others are still
+/// converted, and the error returned names the failed inputs (a bad input if any input was
+/// bad, a [`WriteFailure`] if only outputs failed).
 fn convert(
     jobs: &[Job],
     settings: &Settings,
@@ -233,7 +253,7 @@ fn convert(
     attributes: &[(String, String)],
 ) -> Result<()> {
     let table = method.kind().is_table();
-    let lookup = Arc::clone(&method).lookup(settings.space)?;
+    let table_space = method.table_space();
     let bar = if std::io::stderr().is_terminal() { ProgressBar::new(0) } else { ProgressBar::hidden() };
     let template = match jobs.len() {
         1 => "{spinner} converting {pos}/{len} lines [{bar:40}] {eta}",
@@ -241,21 +261,36 @@ fn convert(
     };
     bar.set_style(ProgressStyle::with_template(template).expect("valid template").progress_chars("=> "));
     let one = |job: &Job| -> Result<()> {
-        let input = read_input(&job.input)?;
+        let mut input = read_input_as(&job.input, settings.space)?;
+        let which = if jobs.len() == 1 { String::new() } else { format!("{}: ", job.input.display()) };
+        if let (Some(space), Some(tag)) = (settings.space, &input.overridden) {
+            bar.suspend(|| {
+                eprintln!("tetraspec: note: {which}read as {space} (--space), not as the file says: {tag}")
+            });
+        }
+        let mut attributes = attributes.to_vec();
+        attributes.push((INPUT_ENCODING_ATTRIBUTE.to_string(), input.encoding.to_string()));
+        let working = table_space.unwrap_or(input.encoding.space);
+        input.convert_to(working);
+        for (name, value) in &mut attributes {
+            if name == "tetraspecRgbSpace" {
+                *value = working.name().to_string();
+            }
+        }
+        let lookup = Arc::clone(&method).lookup(working)?;
         method.prepare(input.pixels.len());
         bar.inc_length(input.height as u64);
-        let mapped = convert_image(&input, &job.output, lookup.as_ref(), settings, attributes, |lines| {
+        let mapped = convert_image(&input, &job.output, lookup.as_ref(), settings, &attributes, |lines| {
             bar.inc(lines as u64)
         })?;
         if mapped > 0 {
             let how = if table { "clamped to the table's cube" } else { "mapped onto the base's hull" };
-            let which = if jobs.len() == 1 { String::new() } else { format!("{}: ", job.input.display()) };
             bar.suspend(|| {
                 eprintln!(
                     "tetraspec: note: {which}{mapped} of {} pixels have colours no reflectance has (outside the unit cube of {}); \
                      their spectra are of the colours {how} ({MAPPED_ATTRIBUTE} in the header)",
                     input.pixels.len(),
-                    settings.space
+                    working
                 )
             });
         }
@@ -316,7 +351,8 @@ fn convert(
     }
 }
 
-/// Converts `input` to a spectral EXR at `output` with `lookup`, strip by strip, writing
+/// Converts `input` (linear RGB of `input.encoding.space`, the space `lookup` takes) to a
+/// spectral EXR at `output` with `lookup`, strip by strip, writing
 /// `attributes` into the header and telling `progress` how many lines each finished strip
 /// held; returns how many pixels had colours no reflectance has.
 pub fn convert_image(
@@ -333,7 +369,7 @@ pub fn convert_image(
         height: input.height,
         wavelengths_nm: settings.wavelengths_nm.clone(),
         alpha: input.alpha,
-        rgb_space: Some(settings.space),
+        rgb_space: Some(input.encoding.space),
         emissive: false,
         attributes: attributes.to_vec(),
         counts: vec![(MAPPED_ATTRIBUTE.to_string(), Arc::clone(&mapped))],
@@ -419,10 +455,10 @@ pub fn parse_wavelengths(spec: &str) -> Result<Vec<f64>> {
 /// The input image: linear RGB and straight alpha, row-major.
 pub type InputImage = RgbaImage;
 
-/// Reads a PNG, JPEG or OpenEXR image (see the module docs for what each is taken to hold)
-/// within the environment's [`Limits`].
-pub fn read_input(path: &Path) -> Result<InputImage> {
-    Ok(read_rgba(path, &Limits::from_env()?)?)
+/// Reads a PNG, JPEG or OpenEXR image in its own colour encoding or, where `space` is given,
+/// as that space (see the module docs), within the environment's [`Limits`].
+pub fn read_input_as(path: &Path, space: Option<RgbSpace>) -> Result<InputImage> {
+    Ok(read_rgba_as(path, &Limits::from_env()?, space)?)
 }
 
 #[cfg(test)]

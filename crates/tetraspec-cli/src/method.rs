@@ -69,6 +69,19 @@ impl MethodArgs {
         base: &BaseArgs,
         space: RgbSpace,
     ) -> Result<Arc<dyn Method>> {
+        self.build_in(colorimeter, base, space, true)
+    }
+
+    /// [`MethodArgs::build`], refusing a `--table` file of another space than `space` only
+    /// where `check_space` (a caller that converts its colours to the table's space does not
+    /// need it to be `space`).
+    pub fn build_in(
+        &self,
+        colorimeter: &Colorimeter,
+        base: &BaseArgs,
+        space: RgbSpace,
+        check_space: bool,
+    ) -> Result<Arc<dyn Method>> {
         let Some(path) = &self.table else {
             let recipe = self.recipe(self.method.unwrap_or(MethodKind::Tetra), space)?;
             let up = shared_upsampler(&[recipe.kind], colorimeter, base)?;
@@ -83,7 +96,7 @@ impl MethodArgs {
         // A base set given along with a table must be the one the table was baked from.
         let base_fingerprint =
             if base.is_default() { None } else { base.upsampler(colorimeter)?.base_fingerprint() };
-        let expected = Expected { kind: self.method, space: Some(space), base_fingerprint };
+        let expected = Expected { kind: self.method, space: check_space.then_some(space), base_fingerprint };
         let table = tables::read(path, colorimeter, &expected).map_err(with_hint)?;
         Ok(table.into_method())
     }

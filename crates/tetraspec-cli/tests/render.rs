@@ -238,19 +238,23 @@ fn tables_for_other_conditions_are_refused_naming_the_field() {
     let scene = cornell_with(d, "table = \"p3.tsgrid\"");
     let args = ["render", p(&scene), "--resolution", "8x8", "--spp", "2", "--json"];
     assert_eq!(tetraspec(&args).status.code(), Some(0), "{}", describe(&args, &tetraspec(&args)));
-    // The same tables are refused by upsample and convert, saying what differs.
+    // Convert converts its (sRGB) input into the table's space; a table of other conditions is
+    // refused by upsample and convert, saying what differs.
     let png = d.join("in.png");
     image::RgbImage::from_pixel(2, 2, image::Rgb([100, 150, 200])).save(&png).unwrap();
     let out = d.join("out.exr");
     let p3 = d.join("p3.tsgrid");
     let args = ["convert", p(&png), "-o", p(&out), "--table", p(&p3)];
-    assert_bad_input(
-        &args,
-        &tetraspec(&args),
-        &["p3.tsgrid", "space display-p3, not srgb", "--space display-p3"],
+    assert_eq!(tetraspec(&args).status.code(), Some(0), "{}", describe(&args, &tetraspec(&args)));
+    let meta = exr::meta::MetaData::read_from_file(&out, false).unwrap();
+    let space = meta.headers[0].own_attributes.other.get(&exr::prelude::Text::from("tetraspecRgbSpace"));
+    assert_eq!(
+        space,
+        Some(&exr::meta::attribute::AttributeValue::Text(exr::prelude::Text::from("display-p3")))
     );
-    assert!(!out.exists());
-    let a = d.join("a.tsgrid");
+    let (a_exr, a) = (d.join("a.exr"), d.join("a.tsgrid"));
+    let args = ["convert", p(&png), "-o", p(&a_exr), "--table", p(&a)];
+    assert_bad_input(&args, &tetraspec(&args), &["a.tsgrid", "illuminant A, not D65", "--illuminant A"]);
     let args = ["upsample", "--hex", "#123456", "--table", p(&a)];
     assert_bad_input(&args, &tetraspec(&args), &["a.tsgrid", "illuminant A, not D65", "--illuminant A"]);
 }
