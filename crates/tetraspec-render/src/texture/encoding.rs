@@ -385,6 +385,24 @@ mod tests {
         assert!(e.starts_with("cannot read the embedded ICC profile"), "{e}");
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// A damaged profile (bytes changed, the end cut off) is read or refused, never a panic.
+        #[test]
+        fn damaged_icc_profiles_are_refused_or_read(
+            edits in proptest::collection::vec((0..600_usize, proptest::prelude::any::<u8>()), 1..8),
+            keep in 0..700_usize,
+        ) {
+            let mut bytes = moxcms::ColorProfile::new_display_p3().encode().unwrap();
+            for (at, v) in edits {
+                let n = bytes.len();
+                bytes[at % n] = v;
+            }
+            bytes.truncate(keep.max(1));
+            let _ = icc_encoding(&bytes);
+        }
+    }
+
     #[test]
     fn cicp_code_points() {
         let c = |p, t, m, full| png::CodingIndependentCodePoints {
