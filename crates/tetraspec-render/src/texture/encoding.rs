@@ -236,17 +236,47 @@ fn profile_text(t: &moxcms::ProfileText) -> String {
     }
 }
 
+/// The value of an ICC tone curve at `x` in `[0, 1]` (ICC.1 `curv` and `para`), `None` for
+/// a malformed one. Evaluated here in f64 rather than by moxcms's evaluators, whose fast
+/// powers are off at 0.
+fn curve_value(curve: &moxcms::ToneReprCurve, x: f64) -> Option<f64> {
+    let pow = |base: f64, g: f64| if base <= 0.0 { 0.0 } else { base.powf(g) };
+    match curve {
+        moxcms::ToneReprCurve::Lut(l) => match l.len() {
+            0 => Some(x),
+            1 => Some(pow(x, f64::from(l[0]) / 256.0)),
+            n => {
+                let t = x.clamp(0.0, 1.0) * (n - 1) as f64;
+                let i = (t.floor() as usize).min(n - 2);
+                let (a, b) = (f64::from(l[i]) / 65535.0, f64::from(l[i + 1]) / 65535.0);
+                Some(a + (t - i as f64) * (b - a))
+            }
+        },
+        moxcms::ToneReprCurve::Parametric(p) => {
+            let p: Vec<f64> = p.iter().map(|&v| f64::from(v)).collect();
+            match p[..] {
+                [g] => Some(pow(x, g)),
+                [g, a, b] => Some(if x >= -b / a { pow(a * x + b, g) } else { 0.0 }),
+                [g, a, b, c] => Some(if x >= -b / a { pow(a * x + b, g) + c } else { c }),
+                [g, a, b, c, d] => Some(if x >= d { pow(a * x + b, g) } else { c * x }),
+                [g, a, b, c, d, e, f] => Some(if x >= d { pow(a * x + b, g) + e } else { c * x + f }),
+                _ => None,
+            }
+        }
+    }
+}
+
 /// The transfer function a tone curve is, within `1e-3` (linear) at 65 points; `None` for
 /// a curve that is none of them.
 fn classify_curve(curve: &moxcms::ToneReprCurve) -> Option<Transfer> {
-    let eval = curve.make_linear_evaluator().ok()?;
-    let f = |v: f64| f64::from(eval.evaluate_value(v as f32));
+    let samples: Vec<f64> =
+        (0..=64).map(|i| curve_value(curve, f64::from(i) / 64.0)).collect::<Option<_>>()?;
     // The exponent of a pure power where the curve states it, estimated from its middle
     // otherwise (a sampled curve).
     let gamma = match curve {
         moxcms::ToneReprCurve::Lut(l) if l.len() == 1 => f64::from(l[0]) / 256.0,
         moxcms::ToneReprCurve::Parametric(p) if p.len() == 1 => f64::from(p[0]),
-        _ => f(0.5).ln() / 0.5_f64.ln(),
+        _ => samples[32].ln() / 0.5_f64.ln(),
     };
     let mut candidates = vec![Transfer::Linear, Transfer::Srgb, Transfer::Rec709];
     if gamma.is_finite() && gamma > 0.0 {
@@ -254,7 +284,7 @@ fn classify_curve(curve: &moxcms::ToneReprCurve) -> Option<Transfer> {
     }
     candidates
         .into_iter()
-        .find(|t| (0..=64).all(|i| (f(f64::from(i) / 64.0) - t.decode(f64::from(i) / 64.0)).abs() < 1e-3))
+        .find(|t| samples.iter().enumerate().all(|(i, &v)| (v - t.decode(i as f64 / 64.0)).abs() < 1e-3))
 }
 
 /// The encoding of an ICC profile, recognised by its content (see the module docs).
@@ -364,6 +394,44 @@ mod tests {
         }
         let e = icc_encoding(&moxcms::ColorProfile::new_gray_with_gamma(2.2).encode().unwrap()).unwrap();
         assert_eq!((e.space, e.transfer), (RgbSpace::Srgb, Transfer::Gamma(2.19921875)));
+    }
+
+    #[test]
+    fn widespread_profiles_with_their_rounded_colorants_and_sampled_curves_are_recognised() {
+        let xyz = |x, y, z| moxcms::Xyzd { x, y, z };
+        // The colorants of HP's "sRGB IEC61966-2.1" (to 4 decimals) with a 1024-entry sampled
+        // sRGB curve, and of Apple's "Display P3" with its parametric sRGB curve.
+        let mut hp = moxcms::ColorProfile::new_srgb();
+        hp.red_colorant = xyz(0.4361, 0.2225, 0.0139);
+        hp.green_colorant = xyz(0.3851, 0.7169, 0.0971);
+        hp.blue_colorant = xyz(0.1431, 0.0606, 0.7141);
+        let lut: Vec<u16> =
+            (0..1024).map(|i| (srgb_decode(f64::from(i) / 1023.0) * 65535.0).round() as u16).collect();
+        for trc in [&mut hp.red_trc, &mut hp.green_trc, &mut hp.blue_trc] {
+            *trc = Some(moxcms::ToneReprCurve::Lut(lut.clone()));
+        }
+        let e = icc_encoding(&hp.encode().unwrap()).unwrap();
+        assert_eq!((e.space, e.transfer), (RgbSpace::Srgb, Transfer::Srgb));
+        let mut apple = moxcms::ColorProfile::new_display_p3();
+        apple.red_colorant = xyz(0.5151, 0.2412, -0.0011);
+        apple.green_colorant = xyz(0.2919, 0.6922, 0.0419);
+        apple.blue_colorant = xyz(0.1571, 0.0666, 0.7841);
+        let curve = moxcms::ToneReprCurve::Parametric(vec![2.4, 0.948, 0.052, 0.0774, 0.0405]);
+        for trc in [&mut apple.red_trc, &mut apple.green_trc, &mut apple.blue_trc] {
+            *trc = Some(curve.clone());
+        }
+        let e = icc_encoding(&apple.encode().unwrap()).unwrap();
+        assert_eq!((e.space, e.transfer), (RgbSpace::DisplayP3, Transfer::Srgb));
+        // A curve that is a gamma 1.8 is read as one; three curves that differ are refused.
+        let mut mac = moxcms::ColorProfile::new_srgb();
+        mac.red_trc = Some(moxcms::curve_from_gamma(1.8));
+        mac.green_trc = mac.red_trc.clone();
+        mac.blue_trc = mac.red_trc.clone();
+        assert_eq!(icc_encoding(&mac.encode().unwrap()).unwrap().transfer, Transfer::Gamma(461.0 / 256.0));
+        mac.blue_trc = Some(moxcms::curve_from_gamma(2.2));
+        assert!(
+            icc_encoding(&mac.encode().unwrap()).unwrap_err().contains("tone curves are no supported one")
+        );
     }
 
     #[test]
