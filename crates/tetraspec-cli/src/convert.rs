@@ -97,8 +97,9 @@ pub struct Args {
     /// Replace the output files that exist.
     #[arg(long)]
     pub force: bool,
-    /// Read every input as linear RGB of SPACE after the sRGB curve (PNG, JPEG) or as it is
-    /// (OpenEXR), whatever colour encoding the file gives (a note says when one is replaced).
+    /// Read every input as linear RGB of SPACE (srgb, display-p3, rec2020, acescg, adobe-rgb)
+    /// after the sRGB curve (PNG, JPEG) or as it is (OpenEXR), whatever colour encoding the
+    /// file gives (a note says when one is replaced).
     /// Without it, each file's own encoding decides: PNG cICP, else iCCP, else sRGB, else gAMA
     /// and cHRM; a JPEG's ICC profile; OpenEXR chromaticities. A file without one is sRGB; an
     /// unsupported one (an unknown ICC profile, PQ, ...) is an error. Also the space of a table

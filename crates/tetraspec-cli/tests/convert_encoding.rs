@@ -279,6 +279,21 @@ fn a_jpeg_icc_profile_and_exr_chromaticities_are_read() {
 }
 
 #[test]
+fn each_input_of_a_batch_is_read_in_its_own_encoding() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    png_with(d, "a.png", |_| {}, None);
+    png_with(d, "b.png", |_| {}, Some([9, 13, 0, 1]));
+    std::fs::create_dir(d.join("out")).unwrap();
+    ok(d, &["convert", "a.png", "b.png", "--output-dir", "out"]);
+    let (a, b) = (read(&d.join("out/a.exr")), read(&d.join("out/b.exr")));
+    assert_eq!(a.text["tetraspecInputEncoding"], "srgb, sRGB curve (assumed)");
+    assert_eq!(a.text["tetraspecRgbSpace"], "srgb");
+    assert_eq!(b.text["tetraspecInputEncoding"], "rec2020, sRGB curve (PNG cICP 9/13/0/1)");
+    assert_eq!(b.text["tetraspecRgbSpace"], "rec2020");
+}
+
+#[test]
 fn help_says_how_space_and_the_file_decide() {
     let out = ok(Path::new("."), &["convert", "--help"]);
     let help = String::from_utf8_lossy(&out.stdout);
