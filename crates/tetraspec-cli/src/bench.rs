@@ -349,7 +349,19 @@ fn test_image(size: usize) -> tetraspec_render::texture::RgbaImage {
             }
         })
         .collect();
-    tetraspec_render::texture::RgbaImage { width: size, height: size, alpha: false, pixels }
+    let encoding = tetraspec_render::texture::ColorEncoding {
+        space: RgbSpace::Srgb,
+        transfer: tetraspec_render::texture::Transfer::Linear,
+        source: "generated".into(),
+    };
+    tetraspec_render::texture::RgbaImage {
+        width: size,
+        height: size,
+        alpha: false,
+        pixels,
+        encoding,
+        overridden: None,
+    }
 }
 
 /// One row of `bench convert`: a method and a layout, timed.
@@ -375,7 +387,7 @@ fn convert(size: usize, direct_size: usize, as_json: bool) -> Result<()> {
     let small = test_image(direct_size);
     let settings = |half, compression| Settings {
         wavelengths_nm: crate::convert::parse_wavelengths("380:780:5").expect("the default grid"),
-        space: RgbSpace::Srgb,
+        space: None,
         encoding: Encoding { half, compression },
         force: true,
     };
