@@ -8,6 +8,7 @@
 //! tetraspec's tables use), so an RGB emitter's colour comes back as given.
 
 use std::sync::LazyLock;
+use std::sync::atomic::{AtomicI64, Ordering};
 
 use glam::{DMat3, DVec3};
 use tetraspec::cie::Colorimeter;
@@ -56,17 +57,107 @@ impl PixelSum {
     /// Adds a sample's radiance at its wavelengths.
     #[inline]
     pub fn add(&mut self, cmf: &Cmf, wl: &Wavelengths, l: Sampled) {
+        let (xyz, bands) = (&mut self.xyz, &mut self.bands);
+        PixelSum::contributions(cmf, self.band_layout, wl, l, |c, v| {
+            if c < 3 {
+                xyz[c] += v;
+            } else {
+                bands[c - 3] += v;
+            }
+        });
+    }
+}
+
+impl PixelSum {
+    /// What one sample's radiance at its wavelengths adds to each XYZ channel and band
+    /// (unscaled), passed to `out` as (channel, value): channels 0-2 are X, Y, Z and `3 + i`
+    /// band `i`.
+    #[inline]
+    fn contributions(
+        cmf: &Cmf,
+        bands: Option<Bands>,
+        wl: &Wavelengths,
+        l: Sampled,
+        mut out: impl FnMut(usize, f64),
+    ) {
         let w = wl.film_weights() * l;
         for k in 0..4 {
             if w[k] == 0.0 {
                 continue;
             }
-            let c = cmf.eval(wl.lambda[k]);
-            for (sum, c) in self.xyz.iter_mut().zip(c) {
-                *sum += f64::from(w[k] * c);
+            for (a, c) in cmf.eval(wl.lambda[k]).into_iter().enumerate() {
+                out(a, f64::from(w[k] * c));
             }
-            if let Some(b) = self.band_layout {
-                self.bands[b.of(wl.lambda[k])] += f64::from(w[k] / b.width());
+            if let Some(b) = bands {
+                out(3 + b.of(wl.lambda[k]), f64::from(w[k] / b.width()));
+            }
+        }
+    }
+}
+
+/// Light-tracing contributions ("splats") to the pixels of a whole image, which any tile's
+/// paths may add to, from any thread.
+///
+/// Each pixel's channels (X, Y, Z and the bands) are sums in fixed point: 64-bit integers in
+/// units of 2^-28, so a contribution is rounded to within 1.9e-9 and the sums are exact
+/// integers whatever order the threads add them in: the image does not depend on the
+/// number of threads or on how the tiles were scheduled. A pixel's channel holds up to
+/// 2^35 (3.4e10) in magnitude; a single contribution is clamped to 2^33 (8.6e9) so that it
+/// cannot wrap the sum on its own.
+#[derive(Debug)]
+pub struct Splats {
+    width: usize,
+    height: usize,
+    bands: Option<Bands>,
+    channels: usize,
+    sums: Vec<AtomicI64>,
+}
+
+/// Fixed-point units per unit of a splat.
+const SPLAT_SCALE: f64 = (1u64 << 28) as f64;
+/// The largest contribution added, in magnitude.
+const SPLAT_MAX: f64 = (1u64 << 33) as f64;
+
+impl Splats {
+    /// Empty sums for every pixel of a `width` x `height` image, with bands if wanted.
+    pub fn new(width: usize, height: usize, bands: Option<Bands>) -> Self {
+        let channels = 3 + bands.map_or(0, |b| b.count);
+        Splats {
+            width,
+            height,
+            bands,
+            channels,
+            sums: (0..width * height * channels).map(|_| AtomicI64::new(0)).collect(),
+        }
+    }
+
+    /// Adds radiance `l` at wavelengths `wl` to the pixel holding film position `(x, y)`.
+    #[inline]
+    pub fn add(&self, cmf: &Cmf, x: usize, y: usize, wl: &Wavelengths, l: Sampled) {
+        if x >= self.width || y >= self.height || !l.is_finite() {
+            return;
+        }
+        let base = (y * self.width + x) * self.channels;
+        PixelSum::contributions(cmf, self.bands, wl, l, |c, v| {
+            let q = (v * SPLAT_SCALE).clamp(-SPLAT_MAX * SPLAT_SCALE, SPLAT_MAX * SPLAT_SCALE).round() as i64;
+            if q != 0 {
+                self.sums[base + c].fetch_add(q, Ordering::Relaxed);
+            }
+        });
+    }
+
+    /// Adds the splats of the pixels `bounds` to their sums (row-major, `bounds` of this
+    /// image).
+    pub fn add_to(&self, bounds: PixelBounds, sums: &mut [PixelSum]) {
+        for (i, sum) in sums.iter_mut().enumerate() {
+            let (x, y) = (bounds.x0 + i % bounds.width(), bounds.y0 + i / bounds.width());
+            let base = (y * self.width + x) * self.channels;
+            let v = |c: usize| self.sums[base + c].load(Ordering::Relaxed) as f64 / SPLAT_SCALE;
+            for (a, s) in sum.xyz.iter_mut().enumerate() {
+                *s += v(a);
+            }
+            for (b, s) in sum.bands.iter_mut().enumerate() {
+                *s += v(3 + b);
             }
         }
     }

@@ -3,7 +3,8 @@
 //!
 //! - [`scene`]: the scene (shapes in a [`geometry::Bvh`], [`material`]s, area emitters, a
 //!   background, the [`camera`]) and its TOML file format ([`scene::file`], `docs/scenes.md`);
-//! - [`integrator`]: unidirectional path tracing with next-event estimation and MIS;
+//! - [`integrator`]: unidirectional path tracing with next-event estimation and MIS, and
+//!   bidirectional path tracing (light subpaths, every connection, splats onto the film);
 //! - [`spectral`]: hero-wavelength sampling (four wavelengths per path) and spectra;
 //! - [`material`]: diffuse (spectrum, RGB, or RGB texture through a tetraspec table), mirror,
 //!   smooth metal, and the CD-ROM diffraction grating;

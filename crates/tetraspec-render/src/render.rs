@@ -7,6 +7,12 @@
 //! or on the threads. So a tile rendered alone has exactly the values of those pixels in the
 //! full render, and passes of samples `a..b` and `b..c` averaged with weights `b - a` and
 //! `c - b` give the render of `a..c` to float rounding.
+//!
+//! With [`Integrator::Bdpt`] a sample's light subpath also adds to the pixels it is seen in,
+//! anywhere in the image ([`Splats`], summed in fixed point so that the order the threads add
+//! in does not matter): a pixel is (its samples' estimates + the splats it received) / the
+//! number of samples. Sample passes still add up exactly; a part must then be the whole image,
+//! since the light subpaths of the pixels outside a tile would have splatted into it.
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -14,8 +20,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use glam::Vec2;
 use rayon::prelude::*;
 
-use crate::film::{Bands, Image, PixelBounds, PixelSum};
-use crate::integrator::radiance;
+use crate::film::{Bands, Image, PixelBounds, PixelSum, Splats};
+use crate::integrator::{Integrator, bdpt, radiance};
 use crate::sampler::Sampler;
 use crate::scene::{Accelerated, BruteForce, Scene, Trace};
 use crate::spectral::{Cmf, Wavelengths};
@@ -48,6 +54,14 @@ impl Part {
         let full = PixelBounds::full(c.width() as usize, c.height() as usize);
         if self.pixels.is_empty() {
             return Err(format!("the pixels {} hold no pixel", self.pixels));
+        }
+        if !scene.settings().integrator.renders_tiles() && self.pixels != full {
+            return Err(format!(
+                "the pixels {} are not the whole image: with integrator `{}` light paths add to pixels \
+                 anywhere, so a tile cannot be rendered alone (a range of samples can)",
+                self.pixels,
+                scene.settings().integrator
+            ));
         }
         if !self.pixels.within(&full) {
             return Err(format!(
@@ -94,6 +108,8 @@ pub fn render_part(
     let tiles: Vec<(usize, usize)> =
         (0..b.height().div_ceil(TILE)).flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty))).collect();
     let cmf = Cmf::cie1931();
+    let splats =
+        (scene.settings().integrator == Integrator::Bdpt).then(|| Splats::new(full.0, full.1, bands));
     let done = AtomicU64::new(0);
     let rendered: Vec<Option<Vec<PixelSum>>> = tiles
         .par_iter()
@@ -104,9 +120,9 @@ pub fn render_part(
             let x = b.x0 + tx * TILE..(b.x0 + (tx + 1) * TILE).min(b.x1);
             let y = b.y0 + ty * TILE..(b.y0 + (ty + 1) * TILE).min(b.y1);
             let out = if scene.brute_force() {
-                render_tile::<BruteForce>(scene, bands, &cmf, x, y, &part.samples)
+                render_tile::<BruteForce>(scene, bands, &cmf, splats.as_ref(), x, y, &part.samples)
             } else {
-                render_tile::<Accelerated>(scene, bands, &cmf, x, y, &part.samples)
+                render_tile::<Accelerated>(scene, bands, &cmf, splats.as_ref(), x, y, &part.samples)
             };
             let n = done.fetch_add(out.len() as u64, Ordering::Relaxed) + out.len() as u64;
             progress(n);
@@ -128,6 +144,9 @@ pub fn render_part(
             }
         }
     }
+    if let Some(splats) = &splats {
+        splats.add_to(b, &mut sums);
+    }
     let mut image = Image::from_sums(b, full, &sums, part.samples.clone());
     if finished.iter().any(|f| !f) {
         image.finished = Some(finished);
@@ -135,11 +154,13 @@ pub fn render_part(
     image
 }
 
-/// The sums of the pixels in columns `xs` and rows `ys` over `samples`, row by row.
+/// The sums of the pixels in columns `xs` and rows `ys` over `samples`, row by row; light
+/// tracing's contributions go to `splats` (given for bidirectional path tracing).
 fn render_tile<T: Trace>(
     scene: &Scene,
     bands: Option<Bands>,
     cmf: &Cmf,
+    splats: Option<&Splats>,
     xs: Range<usize>,
     ys: Range<usize>,
     samples: &Range<u32>,
@@ -160,7 +181,10 @@ fn render_tile<T: Trace>(
                 let mut wl = Wavelengths::sample(u);
                 let p = Vec2::new(x as f32, y as f32) + sampler.uniform2();
                 let ray = scene.camera().ray(p);
-                let l = radiance::<T>(scene, ray, &mut wl, &mut sampler);
+                let l = match splats {
+                    Some(splats) => bdpt::radiance::<T>(scene, ray, &wl, &mut sampler, cmf, splats),
+                    None => radiance::<T>(scene, ray, &mut wl, &mut sampler),
+                };
                 if l.is_finite() {
                     sum.add(cmf, &wl, l);
                 }

@@ -119,6 +119,32 @@ impl Bsdf<'_> {
         }
     }
 
+    /// Samples the direction light goes on in, for a light subpath that arrived from `wo`
+    /// (toward the previous vertex, nearer the light): the adjoint of [`Bsdf::sample`],
+    /// whose weight is `f(wi, wo) |cos theta_i| / p(wi)` with the roles of the two directions
+    /// swapped, so that a path has the same value traced from either end.
+    ///
+    /// Diffuse, mirror and metal are symmetric (the metal's Fresnel factor is taken at the
+    /// one angle both directions make). A grating order is reciprocal in its geometry (order
+    /// `m` from `a` leads to `b` exactly when order `m` from `b` leads to `a`) and in its
+    /// efficiency (a function of `cos_in + cos_out`), but the metal's reflectance is taken at
+    /// the incidence of the camera-side direction, which is `wi` here: a diffracted sample's
+    /// weight is rescaled from `R(cos wo)` to `R(cos wi)`. The order is still chosen by its
+    /// efficiency at the hero wavelength, which only changes the variance.
+    #[inline]
+    pub fn sample_adjoint(&self, wo: Vec3A, wl: &Wavelengths, sampler: &mut Sampler) -> Option<BsdfSample> {
+        let mut s = self.sample(wo, wl, sampler)?;
+        if let Bsdf::Grating { at, grating } = *self
+            && s.terminates_secondary
+        {
+            let lambda = wl.lambda[0];
+            let r_in = grating.metal.reflectance(lambda, wo.dot(at.n));
+            let r_out = grating.metal.reflectance(lambda, s.wi.dot(at.n));
+            s.weight.x *= if r_in > 0.0 { r_out / r_in } else { 0.0 };
+        }
+        Some(s)
+    }
+
     /// `f(wo, wi) |cos theta_i|` at the path's wavelengths; 0 for delta lobes.
     #[inline]
     pub fn eval(&self, wo: Vec3A, wi: Vec3A) -> Sampled {

@@ -21,6 +21,7 @@ use toml::Spanned;
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::geometry::{Disk, Primitive, Quad, Shape, Sphere, Triangle};
+use crate::integrator::Integrator;
 use crate::material::{Grating, Material, Metal, Reflectance, grating};
 use crate::scene::{EmitterSpec, Scene, Settings};
 use crate::spectral::{self, Spd};
@@ -70,6 +71,7 @@ struct RenderSpec {
     max_depth: Option<u32>,
     rr_depth: Option<u32>,
     seed: Option<u64>,
+    integrator: Option<String>,
     table: Option<String>,
     method: Option<String>,
 }
@@ -279,6 +281,17 @@ impl Context<'_> {
             max_depth: render.max_depth.unwrap_or(defaults.max_depth),
             rr_depth: render.rr_depth.unwrap_or(defaults.rr_depth),
             seed: render.seed.unwrap_or(defaults.seed),
+            integrator: match render.integrator.as_deref() {
+                None => defaults.integrator,
+                Some(name) => Integrator::from_name(name).ok_or_else(|| {
+                    self.at(
+                        &rspan,
+                        "render",
+                        "integrator",
+                        format!("unknown integrator `{name}` (known: path, bdpt)"),
+                    )
+                })?,
+            },
         };
         let (width, height) = (render.width.unwrap_or(256), render.height.unwrap_or(256));
         for (field, v, lo, hi) in [

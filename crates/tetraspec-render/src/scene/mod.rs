@@ -9,6 +9,7 @@ use glam::{Vec2, Vec3A};
 
 use crate::camera::Camera;
 use crate::geometry::{Bvh, Hit, Primitive, Ray};
+use crate::integrator::Integrator;
 use crate::material::Material;
 use crate::spectral::Spd;
 
@@ -24,11 +25,13 @@ pub struct Settings {
     pub rr_depth: u32,
     /// Seed of the random numbers.
     pub seed: u64,
+    /// The light-transport estimator.
+    pub integrator: Integrator,
 }
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { spp: 64, max_depth: 8, rr_depth: 5, seed: 0 }
+        Settings { spp: 64, max_depth: 8, rr_depth: 5, seed: 0, integrator: Integrator::Path }
     }
 }
 
@@ -42,6 +45,22 @@ pub struct Emitter {
     /// Whether it emits from both sides (otherwise along its normal only).
     pub two_sided: bool,
     area: f32,
+}
+
+impl Emitter {
+    /// Its area.
+    pub fn area(&self) -> f32 {
+        self.area
+    }
+}
+
+/// A light a bidirectional light subpath starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightChoice {
+    /// The uniform background, as an environment light around the scene.
+    Background,
+    /// An area emitter.
+    Emitter(u32),
 }
 
 /// A point sampled on an emitter, seen from a shading point.
@@ -66,6 +85,10 @@ pub struct Scene {
     /// Cumulative selection probabilities of the emitters (by emitted power).
     light_cdf: Vec<f32>,
     background: Option<Spd>,
+    /// Probability that a bidirectional light sample is the background.
+    background_probability: f32,
+    /// Centre and radius of a sphere around every shape.
+    sphere: (Vec3A, f32),
     camera: Camera,
     settings: Settings,
     epsilon: f32,
@@ -131,12 +154,33 @@ impl Scene {
             *c /= acc;
         }
         let epsilon = 1e-5 * bvh.bounds().diagonal().max(1.0);
+        let b = bvh.bounds();
+        let sphere = if b.min.cmple(b.max).all() {
+            (b.centre(), (0.5 * b.diagonal()).max(1e-3))
+        } else {
+            (Vec3A::ZERO, 1.0)
+        };
+        // Emitted power over pi, as `light_cdf` weighs the emitters: area x luminance per side;
+        // the background sends L over the sphere's disc into every direction: 4 pi r^2 L.
+        let background_probability = match &background {
+            None => 0.0,
+            Some(_) if emitters.is_empty() => 1.0,
+            Some(bg) => {
+                let p_bg = 4.0 * std::f32::consts::PI * sphere.1 * sphere.1 * bg.luminance().max(0.0);
+                // Capped at one half: the background's power is spread over a disc the size of
+                // the scene, most of which lights geometry the camera does not see, while the
+                // area lights are what caustics come from.
+                (p_bg / (p_bg + acc)).min(0.5)
+            }
+        };
         Scene {
             bvh,
             materials,
             emitters,
             light_cdf,
             background,
+            background_probability,
+            sphere,
             camera,
             settings,
             epsilon,
@@ -254,6 +298,46 @@ impl Scene {
         }
         let pdf = self.selection_probability(e) / em.area * dist2 / cos_l.abs();
         Some(LightSample { wi, distance, pdf, emitter: e as u32 })
+    }
+
+    /// A sphere (centre, radius) holding every shape: where the background, as an
+    /// environment light, sends its light from.
+    pub fn bounding_sphere(&self) -> (Vec3A, f32) {
+        self.sphere
+    }
+
+    /// The probability that a light sample of bidirectional path tracing is the background
+    /// (0 without one, 1 without area emitters); the emitters share the rest by power.
+    pub fn background_probability(&self) -> f32 {
+        self.background_probability
+    }
+
+    /// The probability that a light sample of bidirectional path tracing is emitter `e`.
+    #[inline]
+    pub fn emitter_probability(&self, e: u32) -> f32 {
+        (1.0 - self.background_probability) * self.selection_probability(e as usize)
+    }
+
+    /// Chooses the light of a bidirectional light sample from a uniform `u`, and its
+    /// probability; `None` when the scene has no light.
+    #[inline]
+    pub fn choose_light(&self, u: f32) -> Option<(LightChoice, f32)> {
+        let p_bg = self.background_probability;
+        if u < p_bg {
+            return Some((LightChoice::Background, p_bg));
+        }
+        if self.emitters.is_empty() {
+            return None;
+        }
+        // The rest of u, rescaled to [0, 1), picks an emitter by power.
+        let v = ((u - p_bg) / (1.0 - p_bg)).min(1.0 - f32::EPSILON);
+        let e = self.light_cdf.partition_point(|&c| c <= v).min(self.emitters.len() - 1) as u32;
+        Some((LightChoice::Emitter(e), self.emitter_probability(e)))
+    }
+
+    /// The emitters.
+    pub fn emitters(&self) -> &[Emitter] {
+        &self.emitters
     }
 
     /// The density [`Scene::sample_light`] has for reaching `hit` on emitter `e` from `x`,

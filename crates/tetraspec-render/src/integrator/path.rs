@@ -1,4 +1,4 @@
-//! Unidirectional spectral path tracing.
+//! Unidirectional spectral path tracing (`integrator = "path"`).
 //!
 //! The integrator knows materials only through their [`Bsdf`](crate::material::Bsdf): at
 //! every vertex whose BSDF is not all delta lobes the path takes two samples of the light it
