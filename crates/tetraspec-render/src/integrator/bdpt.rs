@@ -45,9 +45,14 @@
 //! connection one vertex toward the camera multiplies the ratio by `p_rev(z_i) / p_fwd(z_i)`,
 //! one vertex toward the light by `p_rev(y_i) / p_fwd(y_i)`, with the densities at the
 //! connection's ends (and their predecessors) recomputed for this connection. A strategy that
-//! would connect at a delta vertex is skipped, and a density that is 0 because of a delta lobe
-//! counts as 1 in the ratios (it cancels: both strategies on either side of a delta vertex
-//! sample it the same way).
+//! would connect at a delta vertex is skipped. A delta vertex is no free variable of the path:
+//! its own densities count as 1, and the density of the vertex after it is the one of the last
+//! vertex before it that is not a delta vertex, over the unfolded length of the way between
+//! them (`p_w cos / (d_1 + d_2)^2`, exact for a flat mirror), so that the two sides of a
+//! caustic's mirror or grating are compared as if it were not there. (Taking each segment's
+//! own length instead, as pbrt-v4 does, underweights light tracing when the delta vertex is
+//! much nearer the diffuse surface than the light: the caustic on the sphere of Figure 4(c)
+//! kept the path tracer's speckles.)
 //!
 //! # Hero wavelengths
 //!
@@ -153,38 +158,91 @@ fn direction(a: &Vertex, b: &Vertex) -> (Vec3A, f32) {
     }
 }
 
-/// A solid-angle density at `from` toward `to` as a density per unit area at `to` (unchanged
-/// toward the background).
-#[inline]
-fn convert(pdf: f32, from: &Vertex, to: &Vertex) -> f32 {
-    if matches!(to.kind, Kind::Background) {
-        return pdf;
-    }
-    let (w, d2) = direction(from, to);
-    let cos = if to.on_surface() { w.dot(to.n).abs() } else { 1.0 };
-    pdf * cos / d2
+/// A density with which a vertex sends a subpath on, before it is taken per unit area where
+/// the subpath lands.
+#[derive(Clone, Copy, Debug)]
+enum Density {
+    /// Per solid angle at the sending vertex.
+    SolidAngle(f32),
+    /// Per unit area across the direction (the background's parallel rays from its disc).
+    Positional(f32),
 }
 
-/// The density of sampling `next` from the light vertex `v` (an emitter point or the
-/// background) when `v` starts a light subpath, per unit area at `next`.
-fn pdf_light(scene: &Scene, v: &Vertex, next: &Vertex) -> f32 {
-    let (w, d2) = direction(v, next);
-    let cos_next = if next.on_surface() { w.dot(next.n).abs() } else { 1.0 };
+/// The density `v` has as a light for sending light in unit direction `w`: an emitter's
+/// cosine lobe (on either side of a two-sided one) or the background's disc.
+fn light_density(scene: &Scene, v: &Vertex, w: Vec3A) -> Density {
     if matches!(v.kind, Kind::Background) {
         let r = scene.bounding_sphere().1;
-        return cos_next / (PI * r * r);
+        return Density::Positional(1.0 / (PI * r * r));
     }
-    let Some(e) = v.emitter() else { return 0.0 };
-    let em = scene.emitter(e);
+    let Some(e) = v.emitter() else { return Density::SolidAngle(0.0) };
     let cos = w.dot(v.n);
-    let pdf_dir = if em.two_sided {
+    Density::SolidAngle(if scene.emitter(e).two_sided {
         cos.abs() / (2.0 * PI)
     } else if cos > 0.0 {
         cos / PI
     } else {
         0.0
-    };
-    pdf_dir * cos_next / d2
+    })
+}
+
+/// The density of `v` (reached from `prev`) sampling unit direction `w`.
+fn sample_density(scene: &Scene, v: &Vertex, prev: Option<&Vertex>, w: Vec3A) -> Density {
+    match v.kind {
+        Kind::Camera => Density::SolidAngle(scene.camera().pdf_direction(w)),
+        Kind::Light { .. } | Kind::Background => light_density(scene, v, w),
+        Kind::Surface { bsdf, .. } => match (bsdf, prev) {
+            (Some(b), Some(prev)) => Density::SolidAngle(b.pdf(direction(v, prev).0, w)),
+            _ => Density::SolidAngle(0.0),
+        },
+    }
+}
+
+/// `density`, sent from `from`, per unit area at `to` (per solid angle at the background),
+/// `dist` the length of the way there.
+#[inline]
+fn at_vertex(density: Density, w: Vec3A, dist: f32, to: &Vertex) -> f32 {
+    if matches!(to.kind, Kind::Background) {
+        return match density {
+            Density::SolidAngle(p) => p,
+            Density::Positional(_) => 0.0,
+        };
+    }
+    let cos = if to.on_surface() { w.dot(to.n).abs() } else { 1.0 };
+    match density {
+        Density::SolidAngle(p) => p * cos / (dist * dist),
+        Density::Positional(p) => p * cos,
+    }
+}
+
+/// The density of sampling `next` from `v` (reached from `prev`), per unit area at `next`.
+fn pdf(scene: &Scene, v: &Vertex, prev: Option<&Vertex>, next: &Vertex) -> f32 {
+    let (w, d2) = direction(v, next);
+    at_vertex(sample_density(scene, v, prev, w), w, d2.sqrt(), next)
+}
+
+/// Where `density`, sent from `from` toward `get(j)`, lands after passing the delta vertices
+/// from `get(j)` down: the first vertex that is not one (its index), and the density per
+/// unit area there over the unfolded length of the way (as if the delta vertices were flat
+/// mirrors). A delta vertex is no free variable of the path, so the densities of the vertices
+/// on either side of it are taken across it: strategies on either side of a caustic's mirror
+/// or grating get weights that compare like ones without it.
+fn through_deltas<'a>(
+    get: &dyn Fn(usize) -> Vertex<'a>,
+    from: &Vertex,
+    mut j: usize,
+    density: Density,
+) -> (usize, f32) {
+    let mut prev = *from;
+    let mut v = get(j);
+    let mut dist = direction(&prev, &v).1.sqrt();
+    while j > 0 && v.delta {
+        prev = v;
+        j -= 1;
+        v = get(j);
+        dist += direction(&prev, &v).1.sqrt();
+    }
+    (j, at_vertex(density, direction(&prev, &v).0, dist, &v))
 }
 
 /// The density of `v` as the start of a light subpath: per unit area on an emitter, per solid
@@ -196,20 +254,6 @@ fn pdf_light_origin(scene: &Scene, v: &Vertex) -> f32 {
     match v.emitter() {
         Some(e) => scene.emitter_probability(e) / scene.emitter(e).area(),
         None => 0.0,
-    }
-}
-
-/// The density of sampling `next` from `v` (reached from `prev`), per unit area at `next`.
-fn pdf(scene: &Scene, v: &Vertex, prev: Option<&Vertex>, next: &Vertex) -> f32 {
-    match v.kind {
-        Kind::Camera => convert(scene.camera().pdf_direction(direction(v, next).0), v, next),
-        Kind::Light { .. } | Kind::Background => pdf_light(scene, v, next),
-        Kind::Surface { bsdf, .. } => {
-            let (Some(b), Some(prev)) = (bsdf, prev) else { return 0.0 };
-            let wo = direction(v, prev).0;
-            let wi = direction(v, next).0;
-            convert(b.pdf(wo, wi), v, next)
-        }
     }
 }
 
@@ -241,8 +285,10 @@ fn escapes<T: Trace>(scene: &Scene, a: Vec3A, na: Vec3A, w: Vec3A) -> bool {
     !T::occluded(scene, &Ray::new(origin, w))
 }
 
-/// Continues a subpath from its last vertex along `ray`, whose direction had the solid-angle
-/// density `pdf_dir`, with throughput `beta`, adding at most `max_vertices` vertices.
+/// Continues a subpath from its last vertex along `ray`, sent with `density`, with throughput
+/// `beta`, adding at most `max_vertices` vertices. A vertex's `pdf_fwd` is the density of the
+/// last vertex before it that is not a delta vertex, taken across the delta vertices between
+/// ([`through_deltas`]); a delta vertex's own densities are 0 (they count as 1 in the ratios).
 #[allow(clippy::too_many_arguments, reason = "the state of one random walk")]
 fn walk<'a, T: Trace>(
     scene: &'a Scene,
@@ -250,7 +296,7 @@ fn walk<'a, T: Trace>(
     wl: &Wavelengths,
     sampler: &mut Sampler,
     mut beta: Sampled,
-    mut pdf_dir: f32,
+    mut density: Density,
     max_vertices: u32,
     adjoint: bool,
     path: &mut Vec<Vertex<'a>>,
@@ -259,10 +305,13 @@ fn walk<'a, T: Trace>(
     let eps = scene.epsilon();
     let beta0 = beta.max_element();
     let mut terminated = false;
+    // Length of the way from the last vertex that is not a delta vertex to the last vertex.
+    let mut chain = 0.0;
     for bounces in 1..=max_vertices {
         let Some(hit) = T::intersect(scene, &ray) else {
             if !adjoint && scene.background().is_some() {
-                let mut v = Vertex::new(Kind::Background, ray.origin, ray.direction, beta, pdf_dir);
+                let mut v = Vertex::new(Kind::Background, ray.origin, ray.direction, beta, 0.0);
+                v.pdf_fwd = at_vertex(density, ray.direction, 1.0, &v);
                 v.terminated = terminated;
                 path.push(v);
             }
@@ -278,7 +327,10 @@ fn walk<'a, T: Trace>(
             Vertex::new(Kind::Surface { bsdf, emitter: prim.emitter }, hit.point, hit.normal, beta, 0.0);
         v.wo = wo;
         v.terminated = terminated;
-        v.pdf_fwd = convert(pdf_dir, path.last().expect("a subpath starts with a vertex"), &v);
+        let last = path.last().expect("a subpath starts with a vertex");
+        let d = if matches!(last.kind, Kind::Background) { 0.0 } else { (hit.point - last.p).length() };
+        chain += d;
+        v.pdf_fwd = at_vertex(density, ray.direction, chain, &v);
         path.push(v);
         if bounces == max_vertices {
             return;
@@ -294,12 +346,17 @@ fn walk<'a, T: Trace>(
         } else {
             beta *= s.weight;
         }
-        let (fwd, rev) = if s.delta { (0.0, 0.0) } else { (s.pdf, bsdf.pdf(s.wi, wo)) };
-        let k = path.len();
-        path[k - 1].delta = s.delta;
-        let (cur, prev) = (path[k - 1], path[k - 2]);
-        path[k - 2].pdf_rev = convert(rev, &cur, &prev);
-        pdf_dir = fwd;
+        let k = path.len() - 1;
+        if s.delta {
+            path[k].delta = true;
+            path[k].pdf_fwd = 0.0;
+        } else {
+            let cur = path[k];
+            let (j, rev) = through_deltas(&|i| path[i], &cur, k - 1, Density::SolidAngle(bsdf.pdf(s.wi, wo)));
+            path[j].pdf_rev = rev;
+            density = Density::SolidAngle(s.pdf);
+            chain = 0.0;
+        }
         ray = Ray::new(hit.point + eps * n, s.wi);
         if bounces >= settings.rr_depth {
             let q = (beta.max_element() / beta0).min(0.95);
@@ -324,8 +381,8 @@ fn camera_subpath<'a, T: Trace>(
 ) {
     let cam = scene.camera();
     path.push(Vertex::new(Kind::Camera, cam.origin(), Vec3A::ZERO, Vec4::ONE, 0.0));
-    let pdf_dir = cam.pdf_direction(ray.direction);
-    walk::<T>(scene, ray, wl, sampler, Vec4::ONE, pdf_dir, scene.settings().max_depth, false, path);
+    let density = Density::SolidAngle(cam.pdf_direction(ray.direction));
+    walk::<T>(scene, ray, wl, sampler, Vec4::ONE, density, scene.settings().max_depth, false, path);
 }
 
 /// A light subpath: a light chosen by [`Scene::choose_light`], then a random walk.
@@ -358,7 +415,7 @@ fn light_subpath<'a, T: Trace>(
             }
             let beta = le * (w.dot(n).abs() / (pdf_pos * pdf_dir));
             let ray = Ray::new(p + scene.epsilon() * side, w);
-            walk::<T>(scene, ray, wl, sampler, beta, pdf_dir, max_vertices, true, path);
+            walk::<T>(scene, ray, wl, sampler, beta, Density::SolidAngle(pdf_dir), max_vertices, true, path);
         }
         LightChoice::Background => {
             let Some(bg) = scene.background() else { return };
@@ -377,11 +434,9 @@ fn light_subpath<'a, T: Trace>(
                 return;
             }
             let beta = le / (pmf * pdf_pos * pdf_dir);
-            walk::<T>(scene, Ray::new(origin, w), wl, sampler, beta, pdf_dir, max_vertices, true, path);
             // The first hit's density is the disc's, projected: not a solid angle at a point.
-            if let Some(v) = path.get_mut(1) {
-                v.pdf_fwd = pdf_pos * w.dot(v.n).abs();
-            }
+            let ray = Ray::new(origin, w);
+            walk::<T>(scene, ray, wl, sampler, beta, Density::Positional(pdf_pos), max_vertices, true, path);
         }
     }
 }
@@ -406,26 +461,34 @@ fn mis_weight(
     let pt_minus = (t >= 2).then(|| cam(t - 2));
     let qs = (s >= 1).then(|| lig(s - 1));
     let qs_minus = (s >= 2).then(|| lig(s - 2));
-    // The reverse densities at the connection's ends and their predecessors, for this
-    // connection.
+    // The reverse densities at the connection's ends, and at the vertices before them (across
+    // any delta vertices, which then count as 1), for this connection.
     let pt_rev = match qs {
         Some(qs) => pdf(scene, qs, qs_minus, pt),
         None => pdf_light_origin(scene, pt),
     };
-    let pt_minus_rev = pt_minus.map(|pm| match qs {
-        Some(qs) => pdf(scene, pt, Some(qs), pm),
-        None => pdf_light(scene, pt, pm),
+    let cam_back = pt_minus.map(|pm| {
+        let w = direction(pt, pm).0;
+        let density = match qs {
+            Some(qs) => sample_density(scene, pt, Some(qs), w),
+            None => light_density(scene, pt, w),
+        };
+        through_deltas(&|i| *cam(i), pt, t - 2, density)
     });
     let qs_rev = qs.map(|qs| pdf(scene, pt, pt_minus, qs));
-    let qs_minus_rev = qs_minus.map(|qm| pdf(scene, qs.expect("s >= 2"), Some(pt), qm));
+    let light_back = qs_minus.map(|qm| {
+        let qs = qs.expect("s >= 2");
+        through_deltas(&|i| *lig(i), qs, s - 2, sample_density(scene, qs, Some(pt), direction(qs, qm).0))
+    });
     let remap = |p: f32| if p != 0.0 { p } else { 1.0 };
     let cam_rev = |i: usize| {
         if i == t - 1 {
-            pt_rev
-        } else if i + 2 == t {
-            pt_minus_rev.expect("t >= 2")
-        } else {
-            cam(i).pdf_rev
+            return pt_rev;
+        }
+        match cam_back {
+            Some((j, rev)) if i == j => rev,
+            Some((j, _)) if i > j => 0.0,
+            _ => cam(i).pdf_rev,
         }
     };
     let cam_delta = |i: usize| i != t - 1 && cam(i).delta;
@@ -439,11 +502,12 @@ fn mis_weight(
     }
     let light_rev = |i: usize| {
         if i + 1 == s {
-            qs_rev.expect("s >= 1")
-        } else if i + 2 == s {
-            qs_minus_rev.expect("s >= 2")
-        } else {
-            lig(i).pdf_rev
+            return qs_rev.expect("s >= 1");
+        }
+        match light_back {
+            Some((j, rev)) if i == j => rev,
+            Some((j, _)) if i > j => 0.0,
+            _ => lig(i).pdf_rev,
         }
     };
     let light_delta = |i: usize| i + 1 != s && lig(i).delta;

@@ -35,6 +35,10 @@ impl Default for Settings {
     }
 }
 
+/// The largest probability with which bidirectional path tracing samples the background when
+/// the scene also has area emitters.
+pub const BACKGROUND_PROBABILITY_CAP: f32 = 0.1;
+
 /// A light-emitting primitive.
 #[derive(Clone, Debug)]
 pub struct Emitter {
@@ -167,10 +171,12 @@ impl Scene {
             Some(_) if emitters.is_empty() => 1.0,
             Some(bg) => {
                 let p_bg = 4.0 * std::f32::consts::PI * sphere.1 * sphere.1 * bg.luminance().max(0.0);
-                // Capped at one half: the background's power is spread over a disc the size of
-                // the scene, most of which lights geometry the camera does not see, while the
-                // area lights are what caustics come from.
-                (p_bg / (p_bg + acc)).min(0.5)
+                // Capped at a tenth: the background's power is spread over a disc the size of
+                // the scene, most of which lights geometry the camera does not see, and camera
+                // subpaths find a uniform background well by themselves, while the area
+                // lights are what caustics come from (on Figure 4(c) a cap of 1/2 gave the
+                // sphere's pixels a third more error at equal time).
+                (p_bg / (p_bg + acc)).min(BACKGROUND_PROBABILITY_CAP)
             }
         };
         Scene {
@@ -307,7 +313,8 @@ impl Scene {
     }
 
     /// The probability that a light sample of bidirectional path tracing is the background
-    /// (0 without one, 1 without area emitters); the emitters share the rest by power.
+    /// (0 without one, 1 without area emitters, else its share of the power, at most
+    /// [`BACKGROUND_PROBABILITY_CAP`]); the emitters share the rest by power.
     pub fn background_probability(&self) -> f32 {
         self.background_probability
     }
