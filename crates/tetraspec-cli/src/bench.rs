@@ -40,6 +40,19 @@ enum What {
         /// The scene (default: the Cornell box, run from the repository root).
         #[arg(long, default_value = "scenes/cornell-box.toml")]
         scene: std::path::PathBuf,
+        /// The integrator of the timed renders, `path` or `bdpt` (default: the scene's).
+        #[arg(long, value_parser = crate::render::parse_integrator)]
+        integrator: Option<tetraspec_render::integrator::Integrator>,
+        /// Instead: compare the integrators at equal render time. A reference rendered with
+        /// `bdpt` at 16x `--spp`, then `bdpt` at `--spp` and `path` at as many samples as fit
+        /// in the time `bdpt` took (all on every worker thread, at `--resolution`): the mean
+        /// squared error of each against the reference over the whole image, its efficiency
+        /// 1 / (MSE x seconds), and the RMSE over the pixels that see a sphere.
+        #[arg(long)]
+        compare: bool,
+        /// Image size WIDTHxHEIGHT of `--compare`.
+        #[arg(long, default_value = "200x150", value_parser = crate::render::parse_resolution)]
+        resolution: (u32, u32),
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -79,7 +92,12 @@ pub fn run(args: Args) -> Result<()> {
     match args.what {
         What::Construct { queries, json, maxent } => construct(queries, json, maxent.options()?),
         What::Lookup { queries, json } => lookup(queries, json),
-        What::Render { spp, scene, json } => render(&scene, spp, json),
+        What::Render { spp, scene, integrator, compare: true, resolution, json } => {
+            compare_integrators(&scene, spp, integrator, resolution, json)
+        }
+        What::Render { spp, scene, integrator, compare: false, json, .. } => {
+            render(&scene, spp, integrator, json)
+        }
         What::Convert { size, direct_size, json } => convert(size, direct_size, json),
     }
 }
@@ -276,8 +294,17 @@ fn lookup(n: usize, as_json: bool) -> Result<()> {
 const MITSUBA_LLVM_AD_SPECTRAL: f64 = 1.51e6;
 const MITSUBA_SCALAR_SPECTRAL: f64 = 0.56e6;
 
-fn render(path: &std::path::Path, spp: u32, as_json: bool) -> Result<()> {
+fn render(
+    path: &std::path::Path,
+    spp: u32,
+    integrator: Option<tetraspec_render::integrator::Integrator>,
+    as_json: bool,
+) -> Result<()> {
     let mut scene = tetraspec_render::scene::file::read(path)?;
+    if let Some(i) = integrator {
+        scene.settings_mut().integrator = i;
+    }
+    let integrator = scene.settings().integrator;
     let pixels = f64::from(scene.camera().width() * scene.camera().height());
     // Best of three runs after a warm-up: the figure of the machine, not of a moment's noise.
     let time = |scene: &tetraspec_render::scene::Scene, threads: usize| -> Result<f64> {
@@ -306,6 +333,7 @@ fn render(path: &std::path::Path, spp: u32, as_json: bool) -> Result<()> {
             "{}",
             json!({
                 "spp": spp,
+                "integrator": integrator.name(),
                 "samples_per_s_1_thread": one,
                 "samples_per_s_2_threads": two,
                 "samples_per_cpu_s_2_threads": per_cpu_two,
@@ -316,7 +344,7 @@ fn render(path: &std::path::Path, spp: u32, as_json: bool) -> Result<()> {
             })
         );
     } else {
-        outln!("{}: {spp} spp", path.display());
+        outln!("{}: {spp} spp, integrator {integrator}", path.display());
         outln!("  1 thread:  {:>10.0} samples/s", one);
         outln!("  2 threads: {:>10.0} samples/s ({:.0} per CPU-second)", two, per_cpu_two);
         outln!(
@@ -329,6 +357,127 @@ fn render(path: &std::path::Path, spp: u32, as_json: bool) -> Result<()> {
             one / MITSUBA_LLVM_AD_SPECTRAL,
             one / MITSUBA_SCALAR_SPECTRAL
         );
+    }
+    Ok(())
+}
+
+/// One timed render of `bench render --compare`.
+struct Compared {
+    spp: u32,
+    seconds: f64,
+    mse: f64,
+    sphere_rmse: f64,
+}
+
+impl Compared {
+    fn efficiency(&self) -> f64 {
+        1.0 / (self.mse * self.seconds)
+    }
+}
+
+fn compare_integrators(
+    file: &std::path::Path,
+    spp: u32,
+    integrator: Option<tetraspec_render::integrator::Integrator>,
+    (width, height): (u32, u32),
+    as_json: bool,
+) -> Result<()> {
+    use tetraspec_render::geometry::Shape;
+    use tetraspec_render::integrator::Integrator;
+    use tetraspec_render::scene::{Accelerated, Trace};
+
+    if integrator.is_some() {
+        anyhow::bail!("--compare renders with both integrators; leave out --integrator");
+    }
+    let mut scene = tetraspec_render::scene::file::read(file)?;
+    scene.set_camera(scene.camera().with_resolution(width, height));
+    let pixels = (width * height) as usize;
+    // The fixed mask: the pixels whose centre ray first meets a sphere.
+    let sphere: Vec<bool> = (0..pixels)
+        .map(|i| {
+            let p = glam::Vec2::new((i % width as usize) as f32 + 0.5, (i / width as usize) as f32 + 0.5);
+            Accelerated::intersect(&scene, &scene.camera().ray(p))
+                .is_some_and(|h| matches!(scene.primitive(h.shape).shape, Shape::Sphere(_)))
+        })
+        .collect();
+    let sphere_pixels = sphere.iter().filter(|&&s| s).count();
+    let run = |integrator: Integrator, spp: u32, seed: u64| {
+        let mut s = scene.clone();
+        let settings = s.settings_mut();
+        settings.integrator = integrator;
+        settings.spp = spp;
+        settings.seed = seed;
+        let start = Instant::now();
+        let image = tetraspec_render::render::render(&s, None, &|_| {});
+        (image, start.elapsed().as_secs_f64())
+    };
+    let (reference, reference_s) = run(Integrator::Bdpt, 16 * spp, 1);
+    let errors = |image: &tetraspec_render::film::Image| {
+        let sq = |i: usize| -> f64 {
+            (0..3).map(|c| (f64::from(image.xyz[i][c]) - f64::from(reference.xyz[i][c])).powi(2)).sum::<f64>()
+                / 3.0
+        };
+        let mse = (0..pixels).map(sq).sum::<f64>() / pixels as f64;
+        let masked = (0..pixels).filter(|&i| sphere[i]).map(sq).sum::<f64>() / sphere_pixels.max(1) as f64;
+        (mse, masked.sqrt())
+    };
+    let compared = |integrator, spp| {
+        let (image, seconds) = run(integrator, spp, 0);
+        let (mse, sphere_rmse) = errors(&image);
+        Compared { spp, seconds, mse, sphere_rmse }
+    };
+    let bdpt = compared(Integrator::Bdpt, spp);
+    // Path tracing's samples per second from a short run, then as many samples as fit in the
+    // time bdpt took.
+    let pilot_spp = (spp / 4).max(1);
+    let (_, pilot_s) = run(Integrator::Path, pilot_spp, 2);
+    let path_spp = ((bdpt.seconds / pilot_s * f64::from(pilot_spp)).round() as u32).max(1);
+    let path = compared(Integrator::Path, path_spp);
+    let efficiency_ratio = bdpt.efficiency() / path.efficiency();
+    let sphere_ratio = path.sphere_rmse / bdpt.sphere_rmse;
+    let threads = rayon::current_num_threads();
+    if as_json {
+        let row = |c: &Compared| {
+            json!({
+                "spp": c.spp,
+                "seconds": c.seconds,
+                "mse": c.mse,
+                "efficiency": c.efficiency(),
+                "sphere_rmse": c.sphere_rmse,
+            })
+        };
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(&json!({
+                "scene": file.display().to_string(),
+                "resolution": [width, height],
+                "threads": threads,
+                "reference": { "integrator": "bdpt", "spp": 16 * spp, "seconds": reference_s },
+                "sphere_pixels": sphere_pixels,
+                "path": row(&path),
+                "bdpt": row(&bdpt),
+                "efficiency_ratio_bdpt_over_path": efficiency_ratio,
+                "sphere_rmse_ratio_path_over_bdpt": sphere_ratio,
+            }))?
+        );
+    } else {
+        outln!(
+            "{}: {width}x{height}, {threads} threads; reference: bdpt at {} spp ({reference_s:.1} s); sphere mask: {sphere_pixels} pixels",
+            file.display(),
+            16 * spp
+        );
+        outln!("integrator   spp   seconds        MSE   efficiency  sphere RMSE");
+        for (name, c) in [("path", &path), ("bdpt", &bdpt)] {
+            outln!(
+                "{name:<10} {:>5} {:>9.2} {:>10.3e} {:>12.4e} {:>12.3e}",
+                c.spp,
+                c.seconds,
+                c.mse,
+                c.efficiency(),
+                c.sphere_rmse
+            );
+        }
+        outln!("bdpt / path efficiency: {efficiency_ratio:.2}x; path / bdpt sphere RMSE: {sphere_ratio:.2}x");
     }
     Ok(())
 }

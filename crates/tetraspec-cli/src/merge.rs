@@ -207,6 +207,21 @@ fn plan(pieces: &[Piece]) -> Result<(Vec<Vec<&Piece>>, Range<u32>)> {
             None => tiles.push(vec![p]),
         }
     }
+    // Light tracing adds to pixels anywhere in the image, so a bidirectional render has no
+    // tiles, only sample passes of the whole image.
+    if first.settings.split_whitespace().any(|w| w == "integrator=bdpt") {
+        let (w, h) = first.display;
+        let full = tetraspec_render::film::PixelBounds::full(w, h);
+        if let Some(t) = tiles.iter().find(|t| t[0].bounds != full) {
+            bail!(
+                "{} holds the pixels {} of a {w}x{h} bdpt render: bdpt renders cannot be split into tiles \
+                 (light paths add to pixels anywhere in the image), only into sample passes of the whole image \
+                 (--sample-range), which merge exactly",
+                t[0].path.display(),
+                t[0].bounds
+            );
+        }
+    }
     for (i, a) in tiles.iter().enumerate() {
         for b in &tiles[i + 1..] {
             if a[0].bounds.overlaps(&b[0].bounds) {
@@ -345,6 +360,35 @@ impl Merged {
                     self.bands[i * n + k] += weight * f64::from(image.reflectance[j * n + k]);
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn piece(name: &str, x0: usize, x1: usize, integrator: &str) -> Piece {
+        Piece {
+            path: PathBuf::from(name),
+            bounds: PixelBounds { x0, x1, y0: 0, y1: 4 },
+            display: (8, 4),
+            samples: 0..4,
+            scene: "digest".into(),
+            settings: format!("resolution=8x4 spp=4 integrator={integrator} tetraspec=0"),
+            channels: vec!["Y".into()],
+        }
+    }
+
+    #[test]
+    fn tiles_of_a_bdpt_render_are_refused_saying_why() {
+        let path_tiles = [piece("a.exr", 0, 4, "path"), piece("b.exr", 4, 8, "path")];
+        assert!(plan(&path_tiles).is_ok());
+        let bdpt_tiles = [piece("a.exr", 0, 4, "bdpt"), piece("b.exr", 4, 8, "bdpt")];
+        let Err(err) = plan(&bdpt_tiles) else { panic!("tiles of a bdpt render were merged") };
+        let err = err.to_string();
+        for needle in ["a.exr", "0,4,0,4", "bdpt renders cannot be split into tiles", "--sample-range"] {
+            assert!(err.contains(needle), "{err}");
         }
     }
 }

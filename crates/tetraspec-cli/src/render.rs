@@ -9,6 +9,7 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use tetraspec::color::{RgbSpace, srgb_encode};
 use tetraspec_render::film::{Bands, Image, PixelBounds};
+use tetraspec_render::integrator::Integrator;
 use tetraspec_render::render::Part;
 use tetraspec_render::scene::file;
 
@@ -44,6 +45,10 @@ pub struct Args {
     /// Seed of the random numbers (default: the scene's).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// The light-transport estimator, `path` or `bdpt` (default: the scene's
+    /// `[render] integrator`, else `path`).
+    #[arg(long, value_parser = parse_integrator)]
+    pub integrator: Option<Integrator>,
     /// Exposure of the PNG in stops (the linear values times 2^exposure).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
@@ -73,7 +78,7 @@ pub struct Args {
     pub force: bool,
 }
 
-fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
+pub(crate) fn parse_resolution(s: &str) -> std::result::Result<(u32, u32), String> {
     let (w, h) =
         s.split_once(['x', 'X']).ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, like 512x384"))?;
     let n =
@@ -92,6 +97,10 @@ fn parse_numbers<T: std::str::FromStr>(s: &str, what: &str) -> std::result::Resu
         .collect::<std::result::Result<_, _>>()
         .map_err(|_| format!("`{s}`: expected four {what} X0,X1,Y0,Y1"))?;
     values.try_into().map_err(|_| format!("`{s}`: expected four {what} X0,X1,Y0,Y1"))
+}
+
+pub(crate) fn parse_integrator(s: &str) -> std::result::Result<Integrator, String> {
+    Integrator::from_name(s).ok_or_else(|| format!("unknown integrator `{s}` (known: path, bdpt)"))
 }
 
 fn parse_crop(s: &str) -> std::result::Result<[f64; 4], String> {
@@ -148,6 +157,9 @@ pub fn run(args: Args) -> Result<()> {
     }
     if let Some(v) = args.seed {
         s.seed = v;
+    }
+    if let Some(v) = args.integrator {
+        s.integrator = v;
     }
     if let Some((w, h)) = args.resolution {
         let c = scene.camera();
@@ -249,6 +261,15 @@ pub const FINISHED_ATTRIBUTE: &str = "tetraspecFinished";
 fn part_of(args: &Args, scene: &tetraspec_render::scene::Scene) -> Result<Part> {
     let mut part = Part::whole(scene);
     let (w, h) = (part.pixels.x1, part.pixels.y1);
+    let integrator = scene.settings().integrator;
+    if !integrator.renders_tiles() && (args.crop.is_some() || args.pixel_bounds.is_some()) {
+        let option = if args.crop.is_some() { "--crop" } else { "--pixel-bounds" };
+        bail!(
+            "{option} cannot be used with integrator `{integrator}`: its light paths add to pixels anywhere in \
+             the image, so a tile rendered alone would lack what the rest sends into it; split the render \
+             with --sample-range instead, whose passes merge exactly"
+        );
+    }
     if let Some(c) = args.crop {
         part.pixels = PixelBounds::from_crop(w, h, c);
         if part.pixels.is_empty() {
@@ -295,13 +316,14 @@ fn provenance(scene: &tetraspec_render::scene::Scene) -> Result<Vec<(String, Str
     let s = scene.settings();
     let c = scene.camera();
     let settings = format!(
-        "resolution={}x{} spp={} max_depth={} rr_depth={} seed={} tetraspec={}",
+        "resolution={}x{} spp={} max_depth={} rr_depth={} seed={} integrator={} tetraspec={}",
         c.width(),
         c.height(),
         s.spp,
         s.max_depth,
         s.rr_depth,
         s.seed,
+        s.integrator,
         env!("CARGO_PKG_VERSION")
     );
     Ok(vec![(SCENE_ATTRIBUTE.into(), hex), (SETTINGS_ATTRIBUTE.into(), settings)])

@@ -890,6 +890,30 @@ fn bench_construct_json() {
     assert_eq!(v["queries"], 500);
 }
 
+#[test]
+fn bench_render_compares_the_integrators_at_equal_time() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/fig4c-cd-sphere.toml");
+    let args =
+        ["bench", "render", "--scene", scene, "--compare", "--spp", "8", "--resolution", "24x18", "--json"];
+    let v = json(&args);
+    assert_eq!(v["reference"]["spp"], 128);
+    assert_eq!(v["bdpt"]["spp"], 8);
+    assert!(num(&v["sphere_pixels"], "sphere_pixels") > 0.0, "the fig4c sphere covers no pixel");
+    for integrator in ["path", "bdpt"] {
+        let row = &v[integrator];
+        let (mse, seconds) = (num(&row["mse"], "mse"), num(&row["seconds"], "seconds"));
+        assert!(mse > 0.0 && seconds > 0.0, "{integrator}: {row}");
+        let efficiency = num(&row["efficiency"], "efficiency");
+        assert!((efficiency * mse * seconds - 1.0).abs() < 1e-6, "{integrator}: {row}");
+    }
+    let ratio = num(&v["efficiency_ratio_bdpt_over_path"], "ratio");
+    let want = num(&v["bdpt"]["efficiency"], "e") / num(&v["path"]["efficiency"], "e");
+    assert!((ratio / want - 1.0).abs() < 1e-9);
+    let run = run_in(None, &["bench", "render", "--compare", "--integrator", "bdpt", "--scene", scene]);
+    assert_eq!(run.code, Some(2), "{}", run.describe());
+    assert!(run.stderr.contains("--integrator"), "{}", run.describe());
+}
+
 // ---------------------------------------------------------------------------------------------
 // 10. A custom base set
 // ---------------------------------------------------------------------------------------------

@@ -450,3 +450,47 @@ fn the_scripts_of_the_farm_guide_run_or_parse() {
         assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
     }
 }
+
+#[test]
+fn bdpt_passes_merge_exactly_threads_do_not_matter_and_tiles_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bdpt = ["--integrator", "bdpt"];
+    // The whole render with 1 and 2 threads: the same bytes (splats are summed in fixed point).
+    let mut bytes = Vec::new();
+    for threads in ["1", "2"] {
+        let p = d.join(format!("full{threads}.exr"));
+        render(&[&bdpt[..], &["--threads", threads, "--spectral-exr", s(&p)]].concat());
+        bytes.push(fs::read(&p).unwrap());
+    }
+    assert!(bytes[0] == bytes[1], "bdpt with 1 and 2 threads wrote different files");
+    let full = read_exr(&d.join("full1.exr"));
+    // Sample passes merge into it.
+    let mut passes = Vec::new();
+    for (i, range) in ["0:3", "3:8"].iter().enumerate() {
+        let p = d.join(format!("p{i}.exr"));
+        render(&[&bdpt[..], &["--sample-range", range, "--spectral-exr", s(&p)]].concat());
+        passes.push(p);
+    }
+    let m = d.join("m.exr");
+    merged(&passes, &m);
+    let got = read_exr(&m);
+    for (name, want) in &full.channels {
+        for (w, g) in want.iter().zip(&got.channels[name]) {
+            assert!((w - g).abs() <= 1e-5 * w.abs().max(1e-3), "{name}: {w} vs {g}");
+        }
+    }
+    // A path-traced pass does not merge with a bidirectional one.
+    let path_pass = d.join("path.exr");
+    render(&["--sample-range", "3:8", "--spectral-exr", s(&path_pass)]);
+    refused(&[passes[0].clone(), path_pass], &d.join("x.exr"), &["integrator path where", "has bdpt"]);
+    // Tiles of a bdpt render cannot be made.
+    for option in [&["--crop", "0,0.5,0,1"][..], &["--pixel-bounds", "0,10,0,29"]] {
+        let out = d.join("t.exr");
+        let mut args = vec!["render", CORNELL, "--resolution", "37x29", "--spp", "8", "--exr", s(&out)];
+        args.extend_from_slice(&bdpt);
+        args.extend_from_slice(option);
+        assert_bad_input(&args, &tetraspec(&args), &[option[0], "bdpt", "--sample-range"]);
+        assert!(!out.exists());
+    }
+}

@@ -468,3 +468,28 @@ fn huge_numbers_are_refused_with_the_range() {
         &["line 1", "render.rr_depth", "from 0 to 1000"],
     );
 }
+
+#[test]
+fn the_integrator_comes_from_the_scene_or_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let small = ["--resolution", "12x12", "--spp", "4", "--json"];
+    let bdpt_scene = cornell_with(d, "integrator = \"bdpt\"");
+    let plain = Path::new(env!("CARGO_MANIFEST_DIR")).join(CORNELL);
+    let from_scene = mean_of(&[&["render", p(&bdpt_scene)][..], &small].concat());
+    let from_flag = mean_of(&[&["render", p(&plain), "--integrator", "bdpt"][..], &small].concat());
+    let path = mean_of(&[&["render", p(&plain)][..], &small].concat());
+    let overridden = mean_of(&[&["render", p(&bdpt_scene), "--integrator", "path"][..], &small].concat());
+    assert_eq!(from_scene, from_flag, "the scene's bdpt and --integrator bdpt");
+    assert_eq!(path, overridden, "--integrator path over the scene's bdpt");
+    assert_ne!(path, from_scene, "path and bdpt rendered the same numbers");
+    let scene = cornell_with(d, "integrator = \"photons\"");
+    let args = ["render", p(&scene), "--json"];
+    assert_bad_input(
+        &args,
+        &tetraspec(&args),
+        &["line 9", "render.integrator", "unknown integrator `photons`", "path, bdpt"],
+    );
+    let args = ["render", p(&plain), "--integrator", "photons", "--json"];
+    assert_bad_input(&args, &tetraspec(&args), &["--integrator", "photons"]);
+}
