@@ -174,8 +174,8 @@ impl Scene {
                 // Capped at a tenth: the background's power is spread over a disc the size of
                 // the scene, most of which lights geometry the camera does not see, and camera
                 // subpaths find a uniform background well by themselves, while the area
-                // lights are what caustics come from (on Figure 4(c) a cap of 1/2 gave the
-                // sphere's pixels a third more error at equal time).
+                // lights are what caustics come from (on Figure 4(c) at 100 x 75 a cap of 1/2
+                // gave the sphere's pixels about 1.5 times the error at equal time).
                 (p_bg / (p_bg + acc)).min(BACKGROUND_PROBABILITY_CAP)
             }
         };
