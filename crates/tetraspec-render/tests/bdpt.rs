@@ -281,6 +281,64 @@ fn both_integrators_render_figure_4c_alike() {
 }
 
 #[test]
+fn both_integrators_render_a_mirror_caustic_alike() {
+    // A small lamp above a mirror sphere and a silver one on a white floor: the floor catches
+    // the lamp's light through the mirrors (a caustic, where the densities are taken across
+    // the delta vertices), and the camera sees the lamp in them.
+    let text = |integrator: &str, spp: u32| {
+        format!(
+            r#"
+            [render]
+            width = 32
+            height = 24
+            spp = {spp}
+            max_depth = 5
+            integrator = "{integrator}"
+            [camera]
+            position = [0, 1.2, 3]
+            look_at = [0, 0.3, 0]
+            fov = 45
+            [materials.white]
+            type = "diffuse"
+            reflectance = 0.8
+            [materials.mirror]
+            type = "mirror"
+            [materials.silver]
+            type = "conductor"
+            metal = "silver"
+            [[shapes]]
+            type = "rectangle"
+            material = "white"
+            rotate_x = -90
+            scale = 2
+            [[shapes]]
+            type = "sphere"
+            center = [-0.5, 0.4, 0]
+            radius = 0.4
+            material = "mirror"
+            [[shapes]]
+            type = "sphere"
+            center = [0.5, 0.3, 0.3]
+            radius = 0.3
+            material = "silver"
+            [[shapes]]
+            type = "rectangle"
+            rotate_x = 90
+            scale = 0.1
+            translate = [0, 1.5, 0]
+            emission = {{ illuminant = "D65", scale = 40 }}
+            "#
+        )
+    };
+    let path = render(&scene(&text("path", 512)), None, &|_| {});
+    let bdpt = render(&scene(&text("bdpt", 128)), None, &|_| {});
+    // The mirror sphere, the silver one, the floor between and in front of them.
+    let regions =
+        [[0.15, 0.45, 0.2, 0.6], [0.55, 0.8, 0.35, 0.7], [0.3, 0.7, 0.7, 1.0], [0.0, 1.0, 0.85, 1.0]];
+    assert_same_image("mirror caustic", &path, &bdpt, &regions, 4.5, 0.02);
+}
+
+#[test]
 fn splats_do_not_depend_on_the_threads_and_passes_add_up() {
     let s = shipped("cornell-box.toml", 24, 24, 6, Integrator::Bdpt);
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
