@@ -239,27 +239,55 @@ fn a_light_path_through_the_grating_obeys_the_grating_equation() {
     assert!((mean - lambda).abs() < 0.25 * half, "mean wavelength {mean} nm, range {range:?}");
 }
 
-/// Asserts that two renders of the same scene agree in their mean and in fixed regions
-/// (fractions of the image), within `k` combined standard errors plus `rel` of the value.
-fn assert_same_image(name: &str, a: &Image, b: &Image, regions: &[[f64; 4]], k: f64, rel: f64) {
-    let all = [[0.0, 1.0, 0.0, 1.0]];
-    for r in all.iter().chain(regions) {
-        let px = |f: f64, n: usize| (f * n as f64) as usize;
-        let (x0, x1, y0, y1) = (px(r[0], a.width), px(r[1], a.width), px(r[2], a.height), px(r[3], a.height));
-        let (ma, ea) = region_y(a, x0, x1, y0, y1);
-        let (mb, eb) = region_y(b, x0, x1, y0, y1);
-        let tol = k * (ea * ea + eb * eb).sqrt() + rel * ma.abs().max(mb.abs());
-        assert!(
-            (ma - mb).abs() < tol,
-            "{name}, pixels {x0}..{x1} x {y0}..{y1}: path {ma} +- {ea}, bdpt {mb} +- {eb}"
-        );
+/// The mean Y over the pixels of a region given as fractions `[x0, x1, y0, y1]` of the image.
+fn region_mean(img: &Image, r: [f64; 4]) -> f64 {
+    let px = |f: f64, n: usize| (f * n as f64) as usize;
+    region_y(img, px(r[0], img.width), px(r[1], img.width), px(r[2], img.height), px(r[3], img.height)).0
+}
+
+/// Independent renders (seeds 0, 1, ...) of each scene that a comparison averages.
+const SEEDS: u64 = 8;
+
+/// The mean over [`SEEDS`] renders of each region's mean Y, and its standard error from the
+/// spread between the seeds.
+fn seeded_means(mut s: Scene, regions: &[[f64; 4]]) -> Vec<(f64, f64)> {
+    let per_seed: Vec<Vec<f64>> = (0..SEEDS)
+        .map(|seed| {
+            s.settings_mut().seed = seed;
+            let img = render(&s, None, &|_| {});
+            regions.iter().map(|&r| region_mean(&img, r)).collect()
+        })
+        .collect();
+    (0..regions.len())
+        .map(|i| {
+            let v: Vec<f64> = per_seed.iter().map(|m| m[i]).collect();
+            let n = v.len() as f64;
+            let m = v.iter().sum::<f64>() / n;
+            let var = v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (n - 1.0);
+            (m, (var / n).sqrt())
+        })
+        .collect()
+}
+
+/// Asserts that `path` and `bdpt` renders of the same scene agree over the whole image and in
+/// fixed regions (fractions of the image) within 4.5 combined standard errors, measured from
+/// the spread of independent seeds (a Student t with 7 degrees of freedom passes 4.5 with
+/// probability 0.997 per region).
+fn assert_same_image(name: &str, path: Scene, bdpt: Scene, regions: &[[f64; 4]]) {
+    let all: Vec<[f64; 4]> = std::iter::once([0.0, 1.0, 0.0, 1.0]).chain(regions.iter().copied()).collect();
+    let a = seeded_means(path, &all);
+    let b = seeded_means(bdpt, &all);
+    for ((r, (ma, ea)), (mb, eb)) in all.iter().zip(a).zip(b) {
+        let e = (ea * ea + eb * eb).sqrt();
+        assert!(e > 0.0, "{name}, region {r:?}: no noise measured");
+        assert!((ma - mb).abs() < 4.5 * e, "{name}, region {r:?}: path {ma} +- {ea}, bdpt {mb} +- {eb}");
     }
 }
 
 #[test]
 fn both_integrators_render_the_cornell_box_alike() {
-    let path = render(&shipped("cornell-box.toml", 48, 48, 96, Integrator::Path), None, &|_| {});
-    let bdpt = render(&shipped("cornell-box.toml", 48, 48, 48, Integrator::Bdpt), None, &|_| {});
+    let path = shipped("cornell-box.toml", 48, 48, 32, Integrator::Path);
+    let bdpt = shipped("cornell-box.toml", 48, 48, 16, Integrator::Bdpt);
     // The ceiling light, the left (red) wall, the right (green) wall, the floor, the back.
     let regions = [
         [0.4, 0.6, 0.0, 0.08],
@@ -268,16 +296,16 @@ fn both_integrators_render_the_cornell_box_alike() {
         [0.3, 0.7, 0.85, 0.98],
         [0.35, 0.65, 0.35, 0.6],
     ];
-    assert_same_image("Cornell box", &path, &bdpt, &regions, 4.5, 0.01);
+    assert_same_image("Cornell box", path, bdpt, &regions);
 }
 
 #[test]
 fn both_integrators_render_figure_4c_alike() {
-    let path = render(&shipped("fig4c-cd-sphere.toml", 40, 30, 256, Integrator::Path), None, &|_| {});
-    let bdpt = render(&shipped("fig4c-cd-sphere.toml", 40, 30, 64, Integrator::Bdpt), None, &|_| {});
+    let path = shipped("fig4c-cd-sphere.toml", 40, 30, 384, Integrator::Path);
+    let bdpt = shipped("fig4c-cd-sphere.toml", 40, 30, 128, Integrator::Bdpt);
     // The sphere, the disc, the table in front.
     let regions = [[0.1, 0.45, 0.05, 0.45], [0.35, 0.9, 0.45, 0.9], [0.0, 1.0, 0.9, 1.0]];
-    assert_same_image("fig4c", &path, &bdpt, &regions, 4.5, 0.02);
+    assert_same_image("fig4c", path, bdpt, &regions);
 }
 
 #[test]
@@ -330,12 +358,12 @@ fn both_integrators_render_a_mirror_caustic_alike() {
             "#
         )
     };
-    let path = render(&scene(&text("path", 512)), None, &|_| {});
-    let bdpt = render(&scene(&text("bdpt", 128)), None, &|_| {});
+    let path = scene(&text("path", 128));
+    let bdpt = scene(&text("bdpt", 32));
     // The mirror sphere, the silver one, the floor between and in front of them.
     let regions =
         [[0.15, 0.45, 0.2, 0.6], [0.55, 0.8, 0.35, 0.7], [0.3, 0.7, 0.7, 1.0], [0.0, 1.0, 0.85, 1.0]];
-    assert_same_image("mirror caustic", &path, &bdpt, &regions, 4.5, 0.02);
+    assert_same_image("mirror caustic", path, bdpt, &regions);
 }
 
 #[test]

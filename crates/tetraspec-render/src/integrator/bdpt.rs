@@ -267,16 +267,17 @@ fn uniform_sphere(u: Vec2) -> Vec3A {
 }
 
 /// Whether the segment between `a` and `b` is unoccluded; each end is left along its normal
-/// `n` (zero for the pinhole) on the segment's side.
+/// `n` (zero for the pinhole) on the segment's side, and the ray is aimed from the one offset
+/// end at the other (along the unoffset direction, a surface seen at a grazing angle would be
+/// crossed short of its end).
 fn visible<T: Trace>(scene: &Scene, a: Vec3A, na: Vec3A, b: Vec3A, nb: Vec3A) -> bool {
     let eps = scene.epsilon();
-    let d = b - a;
-    let dist = d.length();
-    let w = d / dist;
+    let w = (b - a).normalize();
     let origin = a + eps * na * na.dot(w).signum();
     let end = b - eps * nb * nb.dot(w).signum();
-    let t_max = (end - origin).length() * (1.0 - 1e-4);
-    !T::occluded(scene, &Ray { origin, direction: w, t_max })
+    let d = end - origin;
+    let dist = d.length();
+    !T::occluded(scene, &Ray { origin, direction: d / dist, t_max: dist * (1.0 - 1e-4) })
 }
 
 /// Whether a ray from `a` (left along `na`) in direction `w` leaves the scene.

@@ -69,7 +69,12 @@ pub fn radiance<T: Trace>(
         {
             let f = bsdf.eval(wo, ls.wi);
             if f.max_element() > 0.0 {
-                let shadow = Ray { origin, direction: ls.wi, t_max: ls.distance * (1.0 - 1e-4) - eps };
+                // Aimed from the offset origin at the light point itself: along `ls.wi` from
+                // the offset origin, a light seen at a grazing angle would be crossed short of
+                // the point by more than any margin, and shadow itself.
+                let to_light = hit.point + ls.distance * ls.wi - origin;
+                let d = to_light.length();
+                let shadow = Ray { origin, direction: to_light / d, t_max: d * (1.0 - 1e-4) };
                 if !T::occluded(scene, &shadow) {
                     let w = power_heuristic(ls.pdf, bsdf.pdf(wo, ls.wi));
                     let le = scene.emitter(ls.emitter).radiance.sample(wl);
