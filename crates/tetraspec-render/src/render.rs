@@ -119,10 +119,15 @@ pub fn render_part(
             }
             let x = b.x0 + tx * TILE..(b.x0 + (tx + 1) * TILE).min(b.x1);
             let y = b.y0 + ty * TILE..(b.y0 + (ty + 1) * TILE).min(b.y1);
-            let out = if scene.brute_force() {
-                render_tile::<BruteForce>(scene, bands, &cmf, splats.as_ref(), x, y, &part.samples)
-            } else {
-                render_tile::<Accelerated>(scene, bands, &cmf, splats.as_ref(), x, y, &part.samples)
+            // The tracer and the integrator are chosen here, once per tile, not per sample.
+            let s = splats.as_ref();
+            let out = match (scene.brute_force(), s.is_some()) {
+                (false, false) => {
+                    render_tile::<Accelerated, false>(scene, bands, &cmf, s, x, y, &part.samples)
+                }
+                (false, true) => render_tile::<Accelerated, true>(scene, bands, &cmf, s, x, y, &part.samples),
+                (true, false) => render_tile::<BruteForce, false>(scene, bands, &cmf, s, x, y, &part.samples),
+                (true, true) => render_tile::<BruteForce, true>(scene, bands, &cmf, s, x, y, &part.samples),
             };
             let n = done.fetch_add(out.len() as u64, Ordering::Relaxed) + out.len() as u64;
             progress(n);
@@ -154,9 +159,10 @@ pub fn render_part(
     image
 }
 
-/// The sums of the pixels in columns `xs` and rows `ys` over `samples`, row by row; light
-/// tracing's contributions go to `splats` (given for bidirectional path tracing).
-fn render_tile<T: Trace>(
+/// The sums of the pixels in columns `xs` and rows `ys` over `samples`, row by row, by path
+/// tracing, or with `BDPT` by bidirectional path tracing, whose light tracing's contributions
+/// go to `splats` (which it needs).
+fn render_tile<T: Trace, const BDPT: bool>(
     scene: &Scene,
     bands: Option<Bands>,
     cmf: &Cmf,
@@ -182,8 +188,8 @@ fn render_tile<T: Trace>(
                 let p = Vec2::new(x as f32, y as f32) + sampler.uniform2();
                 let ray = scene.camera().ray(p);
                 let l = match splats {
-                    Some(splats) => bdpt::radiance::<T>(scene, ray, &wl, &mut sampler, cmf, splats),
-                    None => radiance::<T>(scene, ray, &mut wl, &mut sampler),
+                    Some(splats) if BDPT => bdpt::radiance::<T>(scene, ray, &wl, &mut sampler, cmf, splats),
+                    _ => radiance::<T>(scene, ray, &mut wl, &mut sampler),
                 };
                 if l.is_finite() {
                     sum.add(cmf, &wl, l);

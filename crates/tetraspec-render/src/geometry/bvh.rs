@@ -4,6 +4,8 @@
 //! SIMD lanes (as Embree does), so one visit tests four boxes at once. Traversal goes nearest
 //! child first with a fixed stack, and skips what lies beyond the nearest hit so far.
 
+use std::mem::MaybeUninit;
+
 use glam::{Vec3A, Vec4};
 
 use super::{Aabb, Primitive, Ray};
@@ -99,13 +101,13 @@ impl Bvh {
     }
 
     /// The nearest hit: distance and reordered primitive index.
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray) -> Option<(f32, u32)> {
         self.traverse::<false>(ray)
     }
 
     /// Whether anything lies within the ray (a shadow ray).
-    #[inline]
+    #[inline(always)]
     pub fn occluded(&self, ray: &Ray) -> bool {
         self.traverse::<true>(ray).is_some()
     }
@@ -131,7 +133,9 @@ impl Bvh {
 
     /// Tests the primitives of every leaf whose box the ray enters before its end (or before
     /// the nearest hit so far), nearer boxes first. `ANY`: stop at the first hit.
-    #[inline]
+    // Inlined into the integrators' loops, where it is most of the time: as a call, it and the
+    // thread-local stack's access cost a fifth more per path.
+    #[inline(always)]
     fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(f32, u32)> {
         let mut ray = *ray;
         let mut best = None;
@@ -163,8 +167,10 @@ impl Bvh {
             Vec4::splat(ray.origin.y * inv.y),
             Vec4::splat(ray.origin.z * inv.z),
         );
-        // The stack lives with the thread: no 1.6 kB to clear for every ray.
-        STACK_BUFFER.with_borrow_mut(|stack| {
+        // Left uninitialised, so that no 1.6 kB are cleared for every ray (nor a thread-local
+        // reached through a call): an entry is read only below `sp`, after it was pushed.
+        let mut stack = [MaybeUninit::<(u32, f32)>::uninit(); STACK];
+        'traversal: {
             let mut sp = 0;
             let mut node = self.root;
             loop {
@@ -191,15 +197,16 @@ impl Bvh {
                     }
                 }
                 for &h in &hits[..k] {
-                    stack[sp] = h;
+                    stack[sp] = MaybeUninit::new(h);
                     sp += 1;
                 }
                 node = loop {
                     if sp == 0 {
-                        return;
+                        break 'traversal;
                     }
                     sp -= 1;
-                    let (c, t) = stack[sp];
+                    // SAFETY: `sp` counts the entries pushed; each was written before.
+                    let (c, t) = unsafe { stack[sp].assume_init() };
                     if t > ray.t_max {
                         continue;
                     }
@@ -207,18 +214,13 @@ impl Bvh {
                         break c;
                     }
                     if leaf(&mut ray, c) {
-                        return;
+                        break 'traversal;
                     }
                 };
             }
-        });
+        }
         best
     }
-}
-
-thread_local! {
-    static STACK_BUFFER: std::cell::RefCell<Box<[(u32, f32); STACK]>> =
-        std::cell::RefCell::new(Box::new([(0, 0.0); STACK]));
 }
 
 /// Builds the subtree over `items` (which start at primitive `start`): its child reference and

@@ -40,9 +40,11 @@ pub struct Hit {
     pub point: Vec3A,
     /// The surface's geometric normal as the shape orients it (outward, or the side that emits).
     pub normal: Vec3A,
-    /// A unit tangent, in the surface at the point: for a disk the radial direction from its
-    /// centre (a CD's grating vector, across its tracks), for other shapes the first tangent of
-    /// [`Frame::new`] around the normal.
+    /// A tangent in the surface at the point, of any length (normalised by what needs it, so
+    /// that a hit costs nothing more for the materials that do not): for a disk the radial
+    /// direction from its centre (a CD's grating vector, across its tracks; zero at the centre
+    /// itself), for a triangle or a parallelogram its first edge, for a sphere a direction
+    /// orthogonal to the normal.
     pub tangent: Vec3A,
     /// Texture coordinates.
     pub uv: Vec2,

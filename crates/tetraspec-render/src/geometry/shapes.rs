@@ -309,22 +309,16 @@ impl Primitive {
                 let (u, v) =
                     tri.intersect(&Ray { t_max: f32::INFINITY, ..*ray }).map_or((0.0, 0.0), |h| (h.1, h.2));
                 let (p, uv) = tri.point_uv(u, v);
-                let n = tri.normal();
-                (n, super::Frame::new(n).s, uv, p)
+                (tri.normal(), tri.e1, uv, p)
             }
             Shape::Quad(q) => {
                 let (u, v) =
                     q.intersect(&Ray { t_max: f32::INFINITY, ..*ray }).map_or((0.0, 0.0), |h| (h.1, h.2));
-                (
-                    q.n,
-                    super::Frame::new(q.n).s,
-                    q.uv0 + u * q.duv[0] + v * q.duv[1],
-                    q.p0 + u * q.e1 + v * q.e2,
-                )
+                (q.n, q.e1, q.uv0 + u * q.duv[0] + v * q.duv[1], q.p0 + u * q.e1 + v * q.e2)
             }
             Shape::Sphere(s) => {
                 let n = (point - s.centre).normalize_or_zero();
-                (n, super::Frame::new(n).s, s.uv(n), s.centre + s.radius * n)
+                (n, n.any_orthogonal_vector(), s.uv(n), s.centre + s.radius * n)
             }
             Shape::Disk(d) => {
                 let f = super::Frame::new(d.normal);
@@ -332,9 +326,8 @@ impl Primitive {
                 let (x, y) = (q.dot(f.s), q.dot(f.t));
                 let r = (x * x + y * y).sqrt() / d.radius;
                 let uv = Vec2::new(0.5 + y.atan2(x) / (2.0 * PI), r);
-                // In the plane, away from the centre (any in-plane direction at the centre).
-                let radial = (q - q.dot(d.normal) * d.normal).try_normalize().unwrap_or(f.s);
-                (d.normal, radial, uv, point)
+                // In the plane, away from the centre (zero at the centre itself).
+                (d.normal, q - q.dot(d.normal) * d.normal, uv, point)
             }
         };
         Hit { t, point, normal, tangent, uv, shape: index }

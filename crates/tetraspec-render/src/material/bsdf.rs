@@ -32,7 +32,8 @@ use crate::spectral::{Sampled, Wavelengths};
 pub struct ShadingPoint {
     /// The unit normal on the side the path arrives from.
     pub n: Vec3A,
-    /// A unit tangent in the surface (a grating's vector across its tracks).
+    /// A tangent in the surface, of any length, zero where the surface has none (a grating's
+    /// vector across its tracks; normalised where it is used).
     pub tangent: Vec3A,
     /// Texture coordinates.
     pub uv: Vec2,
@@ -95,7 +96,9 @@ impl Bsdf<'_> {
 
     /// Samples the direction the path continues in, drawing the random numbers it needs
     /// from `sampler`; `None` when the surface sends no light on.
-    #[inline]
+    // Inlined into the integrators' loops (the diffuse and specular cases are a few
+    // instructions; the grating's is a call): a call here costs a tenth of a path tracer's time.
+    #[inline(always)]
     pub fn sample(&self, wo: Vec3A, wl: &Wavelengths, sampler: &mut Sampler) -> Option<BsdfSample> {
         let specular = |n: Vec3A, weight: Sampled| BsdfSample {
             wi: reflect(wo, n),
@@ -146,7 +149,7 @@ impl Bsdf<'_> {
     }
 
     /// `f(wo, wi) |cos theta_i|` at the path's wavelengths; 0 for delta lobes.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, wo: Vec3A, wi: Vec3A) -> Sampled {
         match *self {
             Bsdf::Diffuse { at, r } if wo.dot(at.n) > 0.0 => r * (wi.dot(at.n).max(0.0) / PI),
@@ -155,7 +158,7 @@ impl Bsdf<'_> {
     }
 
     /// The density [`Bsdf::sample`] has for `wi`, per solid angle; 0 for delta lobes.
-    #[inline]
+    #[inline(always)]
     pub fn pdf(&self, wo: Vec3A, wi: Vec3A) -> f32 {
         match *self {
             Bsdf::Diffuse { at, .. } if wo.dot(at.n) > 0.0 => wi.dot(at.n).max(0.0) / PI,

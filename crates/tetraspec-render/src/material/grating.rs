@@ -139,10 +139,14 @@ impl Grating {
 
     /// Chooses an order for the hero wavelength with probability proportional to its
     /// efficiency (`u` uniform in [0, 1)), for a path leaving along `wo` from a point whose
-    /// facing normal is `n` and grating vector `r` (see [the module](self) and
+    /// facing normal is `n` and grating vector along `r` (any length; see [the module](self) and
     /// [`BsdfSample`]). `None` when no order carries light.
+    #[inline(never)]
     pub fn sample(&self, wo: Vec3A, n: Vec3A, r: Vec3A, wl: &Wavelengths, u: f32) -> Option<BsdfSample> {
         let w_in = -wo;
+        // The hit's tangent has any length, and none at a disc's centre, where any in-plane
+        // direction will do.
+        let r = (r - r.dot(n) * n).try_normalize().unwrap_or_else(|| crate::geometry::Frame::new(n).s);
         let mut orders = [Order { m: 0, direction: Vec3A::ZERO, efficiency: 0.0 }; ORDERS];
         let k = self.orders(w_in, n, r, wl.lambda[0], &mut orders);
         let total: f32 = orders[..k].iter().map(|o| o.efficiency).sum();

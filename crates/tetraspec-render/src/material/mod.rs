@@ -101,7 +101,7 @@ pub enum Material {
 impl Material {
     /// The material at a shading point for the path's wavelengths; `None` for one that
     /// absorbs everything.
-    #[inline]
+    #[inline(always)]
     pub fn bsdf(&self, at: ShadingPoint, wl: &Wavelengths) -> Option<Bsdf<'_>> {
         Some(match self {
             Material::Diffuse(refl) => Bsdf::Diffuse { at, r: refl.sample(at.uv, wl) },

@@ -374,12 +374,12 @@ pub struct Accelerated;
 pub struct BruteForce;
 
 impl Trace for Accelerated {
-    #[inline]
+    #[inline(always)]
     fn intersect(scene: &Scene, ray: &Ray) -> Option<Hit> {
         scene.bvh.intersect(ray).map(|(t, i)| scene.bvh.primitives()[i as usize].hit(ray, t, i))
     }
 
-    #[inline]
+    #[inline(always)]
     fn occluded(scene: &Scene, ray: &Ray) -> bool {
         scene.bvh.occluded(ray)
     }
