@@ -6,26 +6,8 @@ mod common;
 
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output};
 
-use common::{assert_bad_input, describe};
-use exr::prelude::{ReadChannels, ReadLayers};
-
-/// Runs `tetraspec ARGS` in `dir`.
-fn run(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tetraspec"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary starts")
-}
-
-/// Requires success.
-fn ok(dir: &Path, args: &[&str]) -> Output {
-    let out = run(dir, args);
-    assert_eq!(out.status.code(), Some(0), "{}", describe(args, &out));
-    out
-}
+use common::{assert_bad_input, describe, ok_in as ok, tetraspec_in as run};
 
 /// The names in `dir`, sorted.
 fn names(dir: &Path) -> Vec<String> {
@@ -52,14 +34,7 @@ struct Channels {
 }
 
 fn channels(path: &Path) -> Channels {
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let image = common::read_exr(path);
     let meta = exr::meta::MetaData::read_from_file(path, false).unwrap();
     let list = image
         .layer_data

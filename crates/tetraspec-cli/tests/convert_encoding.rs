@@ -6,26 +6,8 @@ mod common;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-use common::{assert_bad_input, describe};
-use exr::prelude::{ReadChannels, ReadLayers};
-
-/// Runs `tetraspec ARGS` in `dir`.
-fn run(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tetraspec"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary starts")
-}
-
-/// Requires success.
-fn ok(dir: &Path, args: &[&str]) -> Output {
-    let out = run(dir, args);
-    assert_eq!(out.status.code(), Some(0), "{}", describe(args, &out));
-    out
-}
+use common::{assert_bad_input, ok_in as ok, tetraspec_in as run};
 
 /// The two pixels of every test PNG: pure red and a mid grey.
 const PIXELS: [u8; 6] = [255, 0, 0, 128, 128, 128];
@@ -80,14 +62,7 @@ fn read(path: &Path) -> Output_ {
         .shared_attributes
         .chromaticities
         .map(|c| [c.red.0, c.red.1, c.green.0, c.green.1, c.blue.0, c.blue.1, c.white.0, c.white.1]);
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .unwrap();
+    let image = common::read_exr(path);
     let channels = image
         .layer_data
         .channel_data

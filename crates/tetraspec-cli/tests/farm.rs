@@ -11,7 +11,6 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::{assert_bad_input, describe, tetraspec};
-use exr::prelude::{ReadChannels, ReadLayers};
 
 const CORNELL: &str = "../../scenes/cornell-box.toml";
 
@@ -49,14 +48,7 @@ struct Exr {
 }
 
 fn read_exr(path: &Path) -> Exr {
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .unwrap();
+    let image = common::read_exr(path);
     let layer = &image.layer_data;
     Exr {
         channels: layer
