@@ -288,12 +288,6 @@ fn lookup(n: usize, as_json: bool) -> Result<()> {
     Ok(())
 }
 
-/// Mitsuba 3.9.1 on this machine's Cornell box (256 x 256, its own `cornell_box()`), samples
-/// per CPU-second: `llvm_ad_spectral` (its fastest CPU spectral variant) and `scalar_spectral`.
-/// Recorded once during development (Python is not needed to run tetraspec).
-const MITSUBA_LLVM_AD_SPECTRAL: f64 = 1.51e6;
-const MITSUBA_SCALAR_SPECTRAL: f64 = 0.56e6;
-
 fn render(
     path: &std::path::Path,
     spp: u32,
@@ -339,8 +333,6 @@ fn render(
                 "samples_per_cpu_s_2_threads": per_cpu_two,
                 "brute_force_samples_per_s_1_thread": baseline,
                 "speedup_over_brute_force": one / baseline,
-                "mitsuba_llvm_ad_spectral_samples_per_cpu_s": MITSUBA_LLVM_AD_SPECTRAL,
-                "ratio_to_mitsuba_llvm_ad_spectral": one / MITSUBA_LLVM_AD_SPECTRAL,
             })
         );
     } else {
@@ -352,11 +344,8 @@ fn render(
             baseline,
             one / baseline
         );
-        outln!(
-            "  per CPU-second against Mitsuba 3 on this machine (recorded): llvm_ad_spectral {:.2}x, scalar_spectral {:.2}x",
-            one / MITSUBA_LLVM_AD_SPECTRAL,
-            one / MITSUBA_SCALAR_SPECTRAL
-        );
+        // Against Mitsuba 3 only in one run with it: tools/render_vs_mitsuba.py (Python).
+        outln!("  against Mitsuba 3 in the same run: python3 tools/render_vs_mitsuba.py");
     }
     Ok(())
 }
