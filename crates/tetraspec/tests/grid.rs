@@ -52,7 +52,8 @@ fn srgb_and_adobe_grids_are_exact_everywhere_and_wide_gamut_grids_report_their_m
         // thin shell between the base hull and the solid's surface.
         let mut unrealisable = 0;
         for node in 0..n * n * n {
-            let rgb = [node % n, node / n % n, node / (n * n)].map(|i| i as f64 / (n - 1) as f64);
+            // Nodes sit at squared positions: (i / (n - 1))^2 on each axis.
+            let rgb = [node % n, node / n % n, node / (n * n)].map(|i| (i as f64 / (n - 1) as f64).powi(2));
             if !solid.contains(UP.colorimeter().rgb_to_xyz_color(space, rgb)) {
                 unrealisable += 1;
                 assert!(grid.mapped_nodes().contains(&(node as u32)), "{space:?} node {node}");

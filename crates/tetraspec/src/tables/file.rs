@@ -4,7 +4,7 @@
 //! ```text
 //! offset  size  content
 //! 0       8     magic "TSPECTBL"
-//! 8       4     format version, u32 (currently 2)
+//! 8       4     format version, u32 (currently 3)
 //! 12      4     header length H in bytes, u32
 //! 16      H     header: UTF-8 JSON (TableHeader: kind and the fields of that kind, space,
 //!               illuminant, observer, wavelength grid, resolution, parameters, payload length)
@@ -41,7 +41,7 @@ use crate::methods::MethodKind;
 /// The first eight bytes of every table file.
 pub const MAGIC: &[u8; 8] = b"TSPECTBL";
 /// The format version this code writes, and the only one it reads.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 
 /// What a table file holds, with the header fields only that kind has.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

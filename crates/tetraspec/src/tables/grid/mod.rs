@@ -1,22 +1,31 @@
-//! A regular grid of constructed spectra over the linear RGB cube of a working space: the
-//! paper's "spectral database in terms of a regular grid", for constant-time lookups.
+//! A grid of constructed spectra over the linear RGB cube of a working space: the paper's
+//! "spectral database in terms of a regular grid", for constant-time lookups.
 //!
-//! Node `(i, j, k)` of an `N x N x N` grid sits at linear RGB `(i, j, k) / (N - 1)` and stores
-//! the spectrum a direct method (the construction, [`crate::construct`]) gives for its colour,
-//! as f32 on the canonical grid; the file header says which method. A lookup clamps RGB to [0, 1], finds its cell and blends the cell's eight
-//! node spectra with trilinear weights:
+//! An `N x N x N` grid has its nodes at linear RGB `(p_i, p_j, p_k)`, `p_i = (i / (N - 1))^2`
+//! on each axis: squared spacing puts the nodes closer together toward black, where most
+//! surface colours lie and where equal steps of linear RGB are large steps in lightness.
+//! A node stores a spectrum of a direct method ([`crate::construct`] or [`crate::maxent`]),
+//! as f32 on the canonical grid; the file header says which method. A lookup clamps RGB to
+//! [0, 1], finds its cell on each axis (`i = floor(sqrt(x) (N - 1))`, at most `N - 2`), and
+//! blends the cell's eight node spectra with trilinear weights of the fractions
+//! `u = (x - p_i) / (p_{i+1} - p_i)`, linear in linear RGB:
 //!
 //! ```text
 //! R(rgb, lambda) = sum_{c in cell corners} w_c(rgb) R_c(lambda),   w_c >= 0,  sum_c w_c = 1.
 //! ```
 //!
-//! The blend's colour is `sum_c w_c XYZ_c`; node colours are a linear function of node RGB, and
-//! trilinear interpolation reproduces linear functions, so the colour is exactly the query's
-//! (to f32 rounding) whenever the eight nodes were constructed exactly. A convex blend of [0, 1]
-//! spectra stays in [0, 1]. The cost is independent of the base set: eight node fetches per
-//! wavelength. Nodes whose colour no base blend reaches are mapped ([`Grid::mapped_nodes`]).
+//! The node spectra are the method's constructions at the nodes, fitted ([`fit`]) so that the
+//! blend reproduces the method at the colours of the base's measured spectra, each node
+//! keeping exactly its construction's colour. The blend's colour is `sum_c w_c XYZ_c`; node
+//! colours are a linear function of node RGB, and trilinear interpolation reproduces linear
+//! functions, so the colour is exactly the query's (to f32 rounding) whenever the eight nodes
+//! were constructed exactly. A convex blend of [0, 1] spectra stays in [0, 1]. The cost is
+//! independent of the base set: eight node fetches per wavelength. Nodes whose colour no base
+//! blend reaches are mapped ([`Grid::mapped_nodes`]).
 //!
 //! Between the 5 nm samples a spectrum is linear in wavelength, as everywhere in tetraspec.
+
+pub mod fit;
 
 use std::sync::{Arc, LazyLock};
 
@@ -94,11 +103,12 @@ impl Grid {
         }
         let n = resolution;
         let total = n * n * n;
+        let positions = fit::positions(n);
         let done = std::sync::atomic::AtomicUsize::new(0);
         let nodes: Vec<(Vec<f32>, bool)> = (0..total)
             .into_par_iter()
             .map(|node| {
-                let rgb = [node % n, node / n % n, node / (n * n)].map(|i| i as f64 / (n - 1) as f64);
+                let rgb = [node % n, node / n % n, node / (n * n)].map(|i| positions[i]);
                 let a = method.answer_rgb(space, rgb)?;
                 let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 if finished % 256 == 0 || finished == total {
@@ -108,9 +118,13 @@ impl Grid {
             })
             .collect::<Result<_>>()?;
         let mapped: Vec<u32> = nodes.iter().enumerate().filter(|(_, n)| n.1).map(|(i, _)| i as u32).collect();
-        let data: Vec<f32> = nodes.into_iter().flat_map(|n| n.0).collect();
+        let mut data: Vec<f32> = nodes.into_iter().flat_map(|n| n.0).collect();
+        fit::fit(method, space, n, &mut data)?;
         let colorimeter = method.colorimeter().clone();
-        let mut parameters = json!({ "construction": method.kind().name() });
+        let mut parameters = json!({
+            "construction": method.kind().name(),
+            "nodes": format!("squared spacing, fitted to the base's measured colours (beta {})", fit::BETA),
+        });
         if let Some(base) = method.base() {
             parameters["base_size"] = json!(base.len());
             parameters["sources"] =
@@ -219,17 +233,20 @@ impl Grid {
 
     /// The first node of `rgb`'s cell and the fractional position in it.
     #[inline]
+    #[allow(clippy::manual_clamp)]
     fn cell(&self, rgb: [f32; 3]) -> (usize, [f32; 3]) {
-        let scale = (self.res - 1) as f32;
+        let s = (self.res - 1) as f32;
         let mut idx = [0usize; 3];
         let mut frac = [0f32; 3];
         for a in 0..3 {
             // Not `clamp`: `max` sends NaN to 0, so a NaN input still reads a valid cell.
-            #[allow(clippy::manual_clamp)]
-            let t = rgb[a].max(0.0).min(1.0) * scale;
-            let i = (t as usize).min(self.res - 2);
+            let x = rgb[a].max(0.0).min(1.0);
+            let i = ((x.sqrt() * s) as usize).min(self.res - 2);
+            // With p_i = i^2 / s^2, the fraction (x - p_i) / (p_{i+1} - p_i) is
+            // (x s^2 - i^2) / (2 i + 1).
+            let fi = i as f32;
             idx[a] = i;
-            frac[a] = t - i as f32;
+            frac[a] = ((x * s * s - fi * fi) / (2.0 * fi + 1.0)).max(0.0).min(1.0);
         }
         ((idx[2] * self.res + idx[1]) * self.res + idx[0], frac)
     }
@@ -424,15 +441,26 @@ mod tests {
     }
 
     #[test]
-    fn nodes_hold_their_constructions() {
+    fn nodes_sit_at_squared_positions_with_their_constructions_colour() {
         let up = Upsampler::default_d65();
+        let c = up.colorimeter();
         let grid = Grid::bake(&up, RgbSpace::Srgb, 5, &|_, _| {}).unwrap();
+        // Node (1, 2, 4) of a 5^3 grid sits at (1/16, 4/16, 1).
+        let rgb = [1.0 / 16.0, 0.25, 1.0];
         let mut s = [0f32; SAMPLES];
-        grid.spectrum([0.25, 0.5, 1.0], &mut s);
-        let direct = up.upsample_rgb(RgbSpace::Srgb, [0.25, 0.5, 1.0]).unwrap().spectrum;
-        for (a, b) in s.iter().zip(direct.values()) {
-            assert!((f64::from(*a) - b).abs() < 1e-6);
+        grid.spectrum(rgb.map(|v| v as f32), &mut s);
+        let node = (4 * 5 + 2) * 5 + 1;
+        for (a, b) in s.iter().zip(&grid.data[node * SAMPLES..(node + 1) * SAMPLES]) {
+            assert!((a - b).abs() < 1e-6, "{a} {b}");
         }
+        let direct = up.upsample_rgb(RgbSpace::Srgb, rgb).unwrap().spectrum;
+        let fitted = c.xyz(&Spectrum::new(s.map(f64::from)));
+        let de = delta_e2000(Lab::from_xyz(c.xyz(&direct), c.white()), Lab::from_xyz(fitted, c.white()));
+        assert!(de < 1e-4, "{de}");
+        // The fit changed the node: it is not the construction's spectrum itself.
+        let change =
+            s.iter().zip(direct.values()).map(|(a, b)| (f64::from(*a) - b).abs()).fold(0.0, f64::max);
+        assert!(change > 1e-4, "{change}");
         assert!(Grid::bake(&up, RgbSpace::Srgb, 1, &|_, _| {}).is_err());
     }
 
