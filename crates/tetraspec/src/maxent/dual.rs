@@ -29,10 +29,13 @@
 //! entropy of at most `log (sum pi / min pi)`, so `x` is outside the hull), or the iterations
 //! run out.
 //!
-//! Each step computes `f`, the gradient and the Hessian together, with the exponentials
-//! shifted by the largest `lambda . d_i` (so that none overflows) and evaluated by [`exp`], a
-//! polynomial the compiler vectorises, accurate to a few units in the last place. The weights the solver returns are the ones its colour error
-//! was measured with, so the blend's colour is exact whatever the exponential's last bits.
+//! Each step computes `f`, then the gradient and the Hessian from the same exponentials
+//! (a line-search trial that fails the Armijo test needs only `f`, and is rejected before its
+//! derivatives are taken), with the exponentials shifted by the largest `lambda . d_i` (so
+//! that none overflows) and evaluated by [`exp`], a polynomial the compiler vectorises,
+//! accurate to a few units in the last place. The weights the solver returns are the ones its
+//! colour error was measured with, so the blend's colour is exact whatever the exponential's
+//! last bits.
 
 use glam::{DMat3, DVec3};
 
@@ -87,26 +90,118 @@ impl Problem {
     }
 
     /// The dual of the first `n` colours and its derivatives at `lambda`; the unnormalised
-    /// weights go to `exps`. With
-    /// AVX2 and FMA, detected at run time, four lanes and fused multiply-adds; the SSE2
-    /// baseline otherwise (the last bits of the results may differ between the two).
+    /// weights go to `exps`.
     fn evaluate(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU has the features the function is compiled for.
-            return unsafe { self.evaluate_avx2(n, lambda, exps) };
-        }
-        self.evaluate_with::<false>(n, lambda, exps)
+        let (f, z) = self.value(n, lambda, exps);
+        self.derivatives(lambda, f, z, exps)
     }
 
+    /// The dual `f` of the first `n` colours at `lambda` and its normaliser `Z` (shifted by
+    /// the largest exponent); the unnormalised weights go to `exps`. With AVX2 and FMA,
+    /// detected at run time, four lanes and fused multiply-adds; the SSE2 baseline otherwise
+    /// (the last bits of the results may differ between the two).
+    fn value(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> (f64, f64) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2_fma() {
+            // SAFETY: the CPU has the features the function is compiled for.
+            return unsafe { self.value_avx2(n, lambda, exps) };
+        }
+        self.value_with::<false>(n, lambda, exps)
+    }
+
+    /// The point at `lambda` from its value `f`, normaliser `z` and unnormalised weights
+    /// `exps` ([`Problem::value`]): the gradient and Hessian, which a rejected line-search
+    /// trial never needs.
+    fn derivatives(&self, lambda: DVec3, f: f64, z: f64, exps: &[f64]) -> Point {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2_fma() {
+            // SAFETY: the CPU has the features the function is compiled for.
+            return unsafe { self.derivatives_avx2(lambda, f, z, exps) };
+        }
+        self.derivatives_with::<false>(lambda, f, z, exps)
+    }
+
+    /// [`Problem::value_with`] in AVX2 vectors: one pass for the exponents and their
+    /// largest, one for the exponentials, the priors and their sum (the same arithmetic
+    /// lane by lane, summed in another order).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn evaluate_avx2(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
-        self.evaluate_with::<true>(n, lambda, exps)
+    unsafe fn value_avx2(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> (f64, f64) {
+        use std::arch::x86_64::*;
+        let (dx, dy, dz, prior) = (&self.dx[..n], &self.dy[..n], &self.dz[..n], &self.prior[..n]);
+        // Whole vectors, the last one padded: its lanes beyond `n` get the exponent -inf,
+        // so that they neither raise the largest nor add to the sum.
+        let padded = n.div_ceil(4) * 4;
+        exps.resize(padded, 0.0);
+        let (lx, ly, lz) = (_mm256_set1_pd(lambda.x), _mm256_set1_pd(lambda.y), _mm256_set1_pd(lambda.z));
+        let mut top = _mm256_set1_pd(f64::NEG_INFINITY);
+        for i in (0..padded).step_by(4) {
+            let mask = tail_mask(n - i);
+            // SAFETY: lanes at or beyond `n` are masked off, and `exps` holds `padded` values.
+            let a = unsafe {
+                let (x, y, z) = (load(dx, i, mask), load(dy, i, mask), load(dz, i, mask));
+                _mm256_fmadd_pd(lx, x, _mm256_fmadd_pd(ly, y, _mm256_mul_pd(lz, z)))
+            };
+            let a = _mm256_blendv_pd(_mm256_set1_pd(f64::NEG_INFINITY), a, _mm256_castsi256_pd(mask));
+            top = _mm256_max_pd(top, a);
+            // SAFETY: as above.
+            unsafe { _mm256_storeu_pd(exps.as_mut_ptr().add(i), a) };
+        }
+        let m = hmax(top);
+        let shift = _mm256_set1_pd(m);
+        let mut z = _mm256_setzero_pd();
+        for i in (0..padded).step_by(4) {
+            let mask = tail_mask(n - i);
+            // SAFETY: as above.
+            unsafe {
+                let at = exps.as_mut_ptr().add(i);
+                let e = _mm256_mul_pd(exp4(_mm256_sub_pd(_mm256_loadu_pd(at), shift)), load(prior, i, mask));
+                z = _mm256_add_pd(z, e);
+                _mm256_storeu_pd(at, e);
+            }
+        }
+        exps.truncate(n);
+        let z = hsum(z);
+        (m + z.ln(), z)
+    }
+
+    /// [`Problem::derivatives_with`] in AVX2 vectors, all nine moments in one pass.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn derivatives_avx2(&self, lambda: DVec3, f: f64, z: f64, e: &[f64]) -> Point {
+        use std::arch::x86_64::*;
+        let n = e.len();
+        let (dx, dy, dz) = (&self.dx[..n], &self.dy[..n], &self.dz[..n]);
+        let zero = _mm256_setzero_pd();
+        let (mut sx, mut sy, mut sz) = (zero, zero, zero);
+        let (mut xx, mut yy, mut zz, mut xy, mut xz, mut yz) = (zero, zero, zero, zero, zero, zero);
+        for i in (0..n).step_by(4) {
+            let mask = tail_mask(n - i);
+            // SAFETY: lanes at or beyond `n` are masked off (and read as 0).
+            let (w, x, y, zd) =
+                unsafe { (load(e, i, mask), load(dx, i, mask), load(dy, i, mask), load(dz, i, mask)) };
+            let (wx, wy, wz) = (_mm256_mul_pd(w, x), _mm256_mul_pd(w, y), _mm256_mul_pd(w, zd));
+            sx = _mm256_add_pd(sx, wx);
+            sy = _mm256_add_pd(sy, wy);
+            sz = _mm256_add_pd(sz, wz);
+            xx = _mm256_fmadd_pd(wx, x, xx);
+            xy = _mm256_fmadd_pd(wx, y, xy);
+            xz = _mm256_fmadd_pd(wx, zd, xz);
+            yy = _mm256_fmadd_pd(wy, y, yy);
+            yz = _mm256_fmadd_pd(wy, zd, yz);
+            zz = _mm256_fmadd_pd(wz, zd, zz);
+        }
+        moments_point(
+            lambda,
+            f,
+            z,
+            [hsum(sx), hsum(sy), hsum(sz)],
+            [hsum(xx), hsum(yy), hsum(zz), hsum(xy), hsum(xz), hsum(yz)],
+        )
     }
 
     #[inline(always)]
-    fn evaluate_with<const FMA: bool>(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
+    fn value_with<const FMA: bool>(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> (f64, f64) {
         let (dx, dy, dz, prior) = (&self.dx[..n], &self.dy[..n], &self.dz[..n], &self.prior[..n]);
         // Plain loops over lanes, no closures: a closure is compiled apart from this
         // function's target features (its `mul_add` would become a library call), and lanes of
@@ -123,22 +218,102 @@ impl Problem {
         for i in 0..n {
             exps[i] *= prior[i];
         }
+        let z = sum1(exps);
+        (m + z.ln(), z)
+    }
+
+    #[inline(always)]
+    fn derivatives_with<const FMA: bool>(&self, lambda: DVec3, f: f64, z: f64, e: &[f64]) -> Point {
+        let n = e.len();
+        let (dx, dy, dz) = (&self.dx[..n], &self.dy[..n], &self.dz[..n]);
         // One simple reduction per moment: each vectorises, where one loop over all ten would
         // run out of registers.
-        let e = &exps[..n];
-        let z = sum1(e);
         let (sx, sy, sz) = (sum2::<FMA>(e, dx), sum2::<FMA>(e, dy), sum2::<FMA>(e, dz));
         let (xx, yy, zz) = (sum3::<FMA>(e, dx, dx), sum3::<FMA>(e, dy, dy), sum3::<FMA>(e, dz, dz));
         let (xy, xz, yz) = (sum3::<FMA>(e, dx, dy), sum3::<FMA>(e, dx, dz), sum3::<FMA>(e, dy, dz));
-        let inv = 1.0 / z;
-        let g = DVec3::new(sx, sy, sz) * inv;
-        let h = DMat3::from_cols(
-            DVec3::new(xx, xy, xz) * inv - g * g.x,
-            DVec3::new(xy, yy, yz) * inv - g * g.y,
-            DVec3::new(xz, yz, zz) * inv - g * g.z,
-        );
-        Point { lambda, f: m + z.ln(), z, g, h }
+        moments_point(lambda, f, z, [sx, sy, sz], [xx, yy, zz, xy, xz, yz])
     }
+}
+
+/// The point from the weighted sums `sum e_i d_i` and `sum e_i d_i d_i^T` (xx, yy, zz, xy,
+/// xz, yz) of the unnormalised weights `e_i`, which sum to `z`.
+#[inline(always)]
+fn moments_point(lambda: DVec3, f: f64, z: f64, s: [f64; 3], [xx, yy, zz, xy, xz, yz]: [f64; 6]) -> Point {
+    let inv = 1.0 / z;
+    let g = DVec3::from_array(s) * inv;
+    let h = DMat3::from_cols(
+        DVec3::new(xx, xy, xz) * inv - g * g.x,
+        DVec3::new(xy, yy, yz) * inv - g * g.y,
+        DVec3::new(xz, yz, zz) * inv - g * g.z,
+    );
+    Point { lambda, f, z, g, h }
+}
+
+/// The lanes of a vector starting `left` values before the end that are in the slice: all
+/// ones for those, zero for the rest.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn tail_mask(left: usize) -> std::arch::x86_64::__m256i {
+    use std::arch::x86_64::*;
+    let left = left.min(4) as i64;
+    _mm256_cmpgt_epi64(_mm256_set1_epi64x(left), _mm256_set_epi64x(3, 2, 1, 0))
+}
+
+/// The four values of `a` from `i`, those whose `mask` lane is clear read as 0.
+///
+/// # Safety
+/// Every lane of `mask` that is set must be within `a`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn load(a: &[f64], i: usize, mask: std::arch::x86_64::__m256i) -> std::arch::x86_64::__m256d {
+    // SAFETY: the caller's promise; masked-off lanes are not read.
+    unsafe { std::arch::x86_64::_mm256_maskload_pd(a.as_ptr().wrapping_add(i), mask) }
+}
+
+/// The sum of the four lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn hsum(v: std::arch::x86_64::__m256d) -> f64 {
+    use std::arch::x86_64::*;
+    let pair = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd::<1>(v));
+    _mm_cvtsd_f64(_mm_add_sd(pair, _mm_unpackhi_pd(pair, pair)))
+}
+
+/// The largest of the four lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn hmax(v: std::arch::x86_64::__m256d) -> f64 {
+    use std::arch::x86_64::*;
+    let pair = _mm_max_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd::<1>(v));
+    _mm_cvtsd_f64(_mm_max_sd(pair, _mm_unpackhi_pd(pair, pair)))
+}
+
+/// [`exp`] of four lanes, step for step as [`exp_lanes`] computes it with FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn exp4(v: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    let low = _mm256_set1_pd(-708.0);
+    let x = _mm256_max_pd(v, low);
+    let shifter = _mm256_set1_pd(SHIFTER);
+    let t = _mm256_fmadd_pd(x, _mm256_set1_pd(std::f64::consts::LOG2_E), shifter);
+    let k = _mm256_sub_pd(t, shifter);
+    let r = _mm256_fnmadd_pd(k, _mm256_set1_pd(LN2_LO), _mm256_fnmadd_pd(k, _mm256_set1_pd(LN2_HI), x));
+    let mut p = _mm256_set1_pd(1.0 / 6_227_020_800.0);
+    for c in TAYLOR {
+        p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(c));
+    }
+    let k = _mm256_sub_epi64(_mm256_castpd_si256(t), _mm256_set1_epi64x(SHIFTER.to_bits() as i64));
+    let scale = _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_add_epi64(k, _mm256_set1_epi64x(1023))));
+    // Below -708 the result is 0 (NaN never occurs: the exponents are finite or -inf).
+    _mm256_andnot_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(v, low), _mm256_mul_pd(p, scale))
+}
+
+/// Whether the CPU has AVX2 and FMA (the standard library caches the answer).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn has_avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// `a b + c`, fused where the caller is compiled with FMA (without it, `mul_add` would be a
@@ -249,27 +424,6 @@ fn exp_slice<const FMA: bool>(values: &mut [f64]) {
 #[inline(always)]
 fn exp_lanes<const FMA: bool>(v: &mut [f64; LANES]) {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
-    // ln 2 split so that k * LN2_HI is exact for the k that occur.
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    // 1.5 * 2^52: adding it rounds to an integer, held in the low bits of the mantissa.
-    const SHIFTER: f64 = 6_755_399_441_055_744.0;
-    // exp(r) = sum_j r^j / j!, highest degree first.
-    const TAYLOR: [f64; 13] = [
-        1.0 / 479_001_600.0,
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5_040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-        1.0,
-    ];
     let mut t = [0.0; LANES];
     let mut r = [0.0; LANES];
     for k in 0..LANES {
@@ -291,6 +445,28 @@ fn exp_lanes<const FMA: bool>(v: &mut [f64; LANES]) {
         v[k] = if v[k] < -708.0 { 0.0 } else { p[k] * scale };
     }
 }
+
+// ln 2 split so that k * LN2_HI is exact for the k that occur.
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+// 1.5 * 2^52: adding it rounds to an integer, held in the low bits of the mantissa.
+const SHIFTER: f64 = 6_755_399_441_055_744.0;
+// exp(r) = sum_j r^j / j!, from degree 12 down (Horner's scheme starts from degree 13's).
+const TAYLOR: [f64; 13] = [
+    1.0 / 479_001_600.0,
+    1.0 / 39_916_800.0,
+    1.0 / 3_628_800.0,
+    1.0 / 362_880.0,
+    1.0 / 40_320.0,
+    1.0 / 5_040.0,
+    1.0 / 720.0,
+    1.0 / 120.0,
+    1.0 / 24.0,
+    1.0 / 6.0,
+    0.5,
+    1.0,
+    1.0,
+];
 
 /// The weights found, and how they were reached.
 #[derive(Clone, Debug, PartialEq)]
@@ -346,9 +522,10 @@ pub fn solve(problem: &Problem, tolerance: f64) -> Option<Solution> {
         let mut t = 1.0;
         let mut next = None;
         for _ in 0..MAX_HALVINGS {
-            let q = problem.evaluate(n, p.lambda + t * step, &mut trial);
-            if q.f <= p.f + ARMIJO * t * slope {
-                next = Some(q);
+            let lambda = p.lambda + t * step;
+            let (f, z) = problem.value(n, lambda, &mut trial);
+            if f <= p.f + ARMIJO * t * slope {
+                next = Some(problem.derivatives(lambda, f, z, &trial));
                 break;
             }
             t *= 0.5;
@@ -409,6 +586,33 @@ mod tests {
         for k in 1..50 {
             let at = -(k as f64 + 0.5) * l2;
             assert!(exp(at - 1e-12) <= exp(at) && exp(at) <= exp(at + 1e-12));
+        }
+    }
+
+    #[test]
+    fn the_vector_dual_agrees_with_the_portable_one() {
+        // Sizes around the vectors' width, so that every tail length occurs.
+        let mut rng = crate::random::SplitMix64::new(3);
+        for n in 1..40 {
+            let mut p = Problem::default();
+            for _ in 0..n {
+                let d = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) - 0.5;
+                p.push(d, 0.1 + rng.next_f64());
+            }
+            let lambda = DVec3::new(3.0, -20.0, 7.5);
+            let (mut e1, mut e2) = (Vec::new(), Vec::new());
+            let (f1, z1) = p.value_with::<false>(n, lambda, &mut e1);
+            let (f2, z2) = p.value(n, lambda, &mut e2);
+            assert_eq!(e1.len(), n);
+            assert_eq!(e2.len(), n);
+            assert!((f1 - f2).abs() < 1e-13 && (z1 / z2 - 1.0).abs() < 1e-13, "{n}: {f1} {f2}");
+            for (a, b) in e1.iter().zip(&e2) {
+                assert!((a / b - 1.0).abs() < 1e-14, "{n}: {a} vs {b}");
+            }
+            let (a, b) =
+                (p.derivatives_with::<false>(lambda, f1, z1, &e1), p.derivatives(lambda, f2, z2, &e2));
+            assert!((a.g - b.g).abs().max_element() < 1e-13, "{n}: {} vs {}", a.g, b.g);
+            assert!(a.h.abs_diff_eq(b.h, 1e-13), "{n}: {} vs {}", a.h, b.h);
         }
     }
 
