@@ -299,10 +299,18 @@ fn exp4(v: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m256d {
     let t = _mm256_fmadd_pd(x, _mm256_set1_pd(std::f64::consts::LOG2_E), shifter);
     let k = _mm256_sub_pd(t, shifter);
     let r = _mm256_fnmadd_pd(k, _mm256_set1_pd(LN2_LO), _mm256_fnmadd_pd(k, _mm256_set1_pd(LN2_HI), x));
-    let mut p = _mm256_set1_pd(1.0 / 6_227_020_800.0);
-    for c in TAYLOR {
-        p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(c));
-    }
+    // Estrin's scheme, as in `exp_lanes`.
+    let c = |j: usize| _mm256_set1_pd(TAYLOR[j]);
+    let r2 = _mm256_mul_pd(r, r);
+    let r4 = _mm256_mul_pd(r2, r2);
+    let r8 = _mm256_mul_pd(r4, r4);
+    let q: [_; 7] = std::array::from_fn(|j| _mm256_fmadd_pd(c(2 * j + 1), r, c(2 * j)));
+    let s0 = _mm256_fmadd_pd(q[1], r2, q[0]);
+    let s1 = _mm256_fmadd_pd(q[3], r2, q[2]);
+    let s2 = _mm256_fmadd_pd(q[5], r2, q[4]);
+    let t0 = _mm256_fmadd_pd(s1, r4, s0);
+    let t1 = _mm256_fmadd_pd(q[6], r4, s2);
+    let p = _mm256_fmadd_pd(t1, r8, t0);
     let k = _mm256_sub_epi64(_mm256_castpd_si256(t), _mm256_set1_epi64x(SHIFTER.to_bits() as i64));
     let scale = _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_add_epi64(k, _mm256_set1_epi64x(1023))));
     // Below -708 the result is 0 (NaN never occurs: the exponents are finite or -inf).
@@ -432,11 +440,25 @@ fn exp_lanes<const FMA: bool>(v: &mut [f64; LANES]) {
         let n = t[k] - SHIFTER;
         r[k] = madd::<FMA>(-n, LN2_LO, madd::<FMA>(-n, LN2_HI, x));
     }
-    let mut p = [1.0 / 6_227_020_800.0; LANES];
-    for c in TAYLOR {
-        for k in 0..LANES {
-            p[k] = madd::<FMA>(p[k], r[k], c);
-        }
+    // Estrin's scheme: pairs of terms, then pairs of those with r^2, r^4 and r^8, a chain of
+    // five dependent steps where Horner's has thirteen (the polynomial's latency, not its
+    // operations, bounds the loop).
+    let c = TAYLOR;
+    let mut p = [0.0; LANES];
+    for k in 0..LANES {
+        let r = r[k];
+        let (r2, q0, q1, q2) =
+            (r * r, madd::<FMA>(c[1], r, c[0]), madd::<FMA>(c[3], r, c[2]), madd::<FMA>(c[5], r, c[4]));
+        let (q3, q4, q5, q6) = (
+            madd::<FMA>(c[7], r, c[6]),
+            madd::<FMA>(c[9], r, c[8]),
+            madd::<FMA>(c[11], r, c[10]),
+            madd::<FMA>(c[13], r, c[12]),
+        );
+        let (r4, s0, s1, s2) =
+            (r2 * r2, madd::<FMA>(q1, r2, q0), madd::<FMA>(q3, r2, q2), madd::<FMA>(q5, r2, q4));
+        let (t0, t1) = (madd::<FMA>(s1, r4, s0), madd::<FMA>(q6, r4, s2));
+        p[k] = madd::<FMA>(t1, r4 * r4, t0);
     }
     for k in 0..LANES {
         // The integer n sits in the low bits of t's mantissa, as an offset from SHIFTER's.
@@ -451,21 +473,22 @@ const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
 const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 // 1.5 * 2^52: adding it rounds to an integer, held in the low bits of the mantissa.
 const SHIFTER: f64 = 6_755_399_441_055_744.0;
-// exp(r) = sum_j r^j / j!, from degree 12 down (Horner's scheme starts from degree 13's).
-const TAYLOR: [f64; 13] = [
-    1.0 / 479_001_600.0,
-    1.0 / 39_916_800.0,
-    1.0 / 3_628_800.0,
-    1.0 / 362_880.0,
-    1.0 / 40_320.0,
-    1.0 / 5_040.0,
-    1.0 / 720.0,
-    1.0 / 120.0,
-    1.0 / 24.0,
-    1.0 / 6.0,
+// exp(r) = sum_j r^j / j!, lowest degree first.
+const TAYLOR: [f64; 14] = [
+    1.0,
+    1.0,
     0.5,
-    1.0,
-    1.0,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5_040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
 ];
 
 /// The weights found, and how they were reached.
