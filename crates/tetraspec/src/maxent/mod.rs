@@ -335,7 +335,16 @@ impl Tier {
     /// The colours around `q` that take part, as (position in the tier, squared kernel
     /// argument `t^2 = d^2 / r^2` in [0, 1)), within `r`, `c` times the scale `s` (widened by
     /// `factor`).
-    fn neighbours(&self, q: DVec3, scale: Scale, factor: f64, search: Search, out: &mut Vec<(u32, f64)>) {
+    #[allow(clippy::too_many_arguments)]
+    fn neighbours(
+        &self,
+        q: DVec3,
+        scale: Scale,
+        factor: f64,
+        search: Search,
+        out: &mut Vec<(u32, f64)>,
+        d2: &mut Vec<f64>,
+    ) {
         let c = self.c * factor;
         let (s2, known) = match scale {
             Scale::Kth => (self.kth2(q, self.k, search), 0.0),
@@ -344,7 +353,7 @@ impl Tier {
                 // at least k there: the root lies below, among the colours nearer than that.
                 let bound = 2.2 * 2.2 * self.kth2(q, 2 * self.k, search);
                 self.within(q, bound, search, out);
-                (smooth_scale2(out, self.k as f64, bound), bound)
+                (smooth_scale2(out, self.k as f64, bound, d2), bound)
             }
         };
         // A query on top of k coincident colours still gets a radius that holds them.
@@ -365,21 +374,17 @@ impl Tier {
 /// The squared scale `s^2` with `sum_i (1 - d_i^2 / s^2)_+^3 = k` over the squared distances
 /// `found` (every colour nearer than `sqrt(bound)`, where the sum is at least `k`). In
 /// `u = 1 / s^2` the sum is convex and decreasing, so Newton's method from `u = 1 / bound`
-/// climbs monotonically to the root.
-fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64) -> f64 {
+/// climbs monotonically to the root. `d2` is scratch for the distances.
+fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64, d2: &mut Vec<f64>) -> f64 {
     if bound.is_nan() || bound <= 0.0 || found.len() as f64 <= k {
         return bound.max(f64::MIN_POSITIVE);
     }
+    // The distances contiguous, so that each iteration's sums vectorise.
+    d2.clear();
+    d2.extend(found.iter().map(|e| e.1));
     let mut u = 1.0 / bound;
     for _ in 0..60 {
-        let (mut f, mut df) = (0.0, 0.0);
-        for &(_, d2) in found {
-            let t = 1.0 - d2 * u;
-            if t > 0.0 {
-                f += t * t * t;
-                df -= 3.0 * d2 * t * t;
-            }
-        }
+        let (f, df) = count_and_slope(d2, u);
         if df.is_nan() || df >= 0.0 {
             break;
         }
@@ -392,6 +397,46 @@ fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64) -> f64 {
     1.0 / u
 }
 
+/// `sum_i t_i^3` and its derivative in `u`, `-3 sum_i d2_i t_i^2`, with `t_i = (1 - d2_i u)_+`.
+/// With AVX2 and FMA, detected at run time, four lanes and fused multiply-adds.
+fn count_and_slope(d2: &[f64], u: f64) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { count_and_slope_avx2(d2, u) };
+    }
+    count_and_slope_with(d2, u)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn count_and_slope_avx2(d2: &[f64], u: f64) -> (f64, f64) {
+    count_and_slope_with(d2, u)
+}
+
+/// [`count_and_slope`] without branches, in interleaved lanes that vectorise (a branch on
+/// `t > 0` would be mispredicted for the many colours near the scale).
+#[inline(always)]
+fn count_and_slope_with(d2: &[f64], u: f64) -> (f64, f64) {
+    const LANES: usize = 8;
+    let (mut f, mut df) = ([0.0; LANES], [0.0; LANES]);
+    let mut chunks = d2.chunks_exact(LANES);
+    for c in &mut chunks {
+        for j in 0..LANES {
+            let t = (1.0 - c[j] * u).max(0.0);
+            f[j] += t * t * t;
+            df[j] -= c[j] * t * t;
+        }
+    }
+    let (mut f_rest, mut df_rest) = (0.0, 0.0);
+    for &d in chunks.remainder() {
+        let t = (1.0 - d * u).max(0.0);
+        f_rest += t * t * t;
+        df_rest -= d * t * t;
+    }
+    (f.iter().sum::<f64>() + f_rest, 3.0 * (df.iter().sum::<f64>() + df_rest))
+}
+
 fn is_constant(s: &Spectrum) -> bool {
     s.values().iter().all(|v| *v == s.values()[0])
 }
@@ -402,12 +447,13 @@ thread_local! {
 }
 
 /// The colours one blend chooses from: base indices, the dual problem of their offsets from the
-/// query and their priors, and a tier's neighbours as found.
+/// query and their priors, and a tier's neighbours as found with their squared distances.
 #[derive(Default)]
 struct Scratch {
     ids: Vec<usize>,
     problem: dual::Problem,
     found: Vec<(u32, f64)>,
+    d2: Vec<f64>,
 }
 
 impl Scratch {
@@ -551,7 +597,7 @@ impl Maxent {
         search: Search,
         c: &mut Scratch,
     ) {
-        tier.neighbours(q, self.options.scale, factor, search, &mut c.found);
+        tier.neighbours(q, self.options.scale, factor, search, &mut c.found, &mut c.d2);
         c.ids.reserve(c.found.len());
         for &(pos, t2) in &c.found {
             let prior = weight * self.options.kernel.eval2(t2);
