@@ -350,9 +350,20 @@ impl Tier {
             Scale::Kth => (self.kth2(q, self.k, search), 0.0),
             Scale::Smooth => {
                 // At s = 2.2 d_2k the 2k nearest have (1 - d^2/s^2)^3 >= 0.502, so the count is
-                // at least k there: the root lies below, among the colours nearer than that.
-                let bound = 2.2 * 2.2 * self.kth2(q, 2 * self.k, search);
-                self.within(q, bound, search, out);
+                // at least k there: the root lies below, among the colours nearer than that. The
+                // index finds the 2k nearest and those colours in one traversal.
+                let spread = 2.2 * 2.2;
+                let bound = match search {
+                    Search::Index => {
+                        out.clear();
+                        spread * self.index.within_factor_of_kth(q, 2 * self.k, spread, out)
+                    }
+                    Search::Scan => {
+                        let bound = spread * self.kth2(q, 2 * self.k, search);
+                        self.within(q, bound, search, out);
+                        bound
+                    }
+                };
                 (smooth_scale2(out, self.k as f64, bound, d2), bound)
             }
         };

@@ -342,6 +342,74 @@ impl OctantIndex {
     }
 }
 
+impl OctantIndex {
+    /// The squared distance `d_k^2` from `p` to its `k`-th nearest point (the farthest, if
+    /// there are fewer), and every point whose squared distance is below `factor d_k^2`
+    /// (`factor >= 1`), appended to `out` as (position, squared distance) in no particular
+    /// order: what [`OctantIndex::nearest`] and then [`OctantIndex::within`] find, in one
+    /// traversal. It prunes at `factor` times the `k`-th distance found so far, which only
+    /// shrinks, so no point of the final set is missed.
+    pub fn within_factor_of_kth(&self, p: DVec3, k: usize, factor: f64, out: &mut Vec<(u32, f64)>) -> f64 {
+        let start = out.len();
+        let k = k.clamp(1, self.points.len().max(1));
+        if self.points.is_empty() {
+            return 0.0;
+        }
+        // The k smallest squared distances so far, ascending.
+        let mut top: Vec<f64> = Vec::with_capacity(k + 1);
+        let mut limit = f64::INFINITY;
+        let mut stack = [0u32; 64];
+        stack[0] = self.root;
+        let mut size = 1;
+        while size > 0 {
+            size -= 1;
+            let child = stack[size];
+            if child & LEAF_BIT != 0 {
+                let leaf = &self.leaves[(child & !LEAF_BIT) as usize];
+                if box_dist2(&leaf.bounds, p) >= limit {
+                    continue;
+                }
+                for j in leaf.start..leaf.end {
+                    let d2 = p.distance_squared(self.points[j as usize]);
+                    if d2 < limit {
+                        out.push((j, d2));
+                        if top.len() < k || d2 < top[k - 1] {
+                            let at = top.partition_point(|&e| e <= d2);
+                            top.insert(at, d2);
+                            top.truncate(k);
+                            if top.len() == k {
+                                limit = factor * top[k - 1];
+                            }
+                        }
+                    }
+                }
+                continue;
+            }
+            let node = &self.nodes[child as usize];
+            let d = node.boxes.map(|b| box_dist2(&b, p));
+            // The nearer child on top of the stack, so that the k-th distance shrinks early.
+            let order = if d[0] <= d[1] { [1, 0] } else { [0, 1] };
+            for side in order {
+                if d[side] < limit {
+                    stack[size] = node.children[side];
+                    size += 1;
+                }
+            }
+        }
+        let kth = top.last().copied().unwrap_or(0.0);
+        let bound = factor * kth;
+        let mut keep = start;
+        for i in start..out.len() {
+            if out[i].1 < bound {
+                out[keep] = out[i];
+                keep += 1;
+            }
+        }
+        out.truncate(keep);
+        kth
+    }
+}
+
 /// The nearest point in each octant by scanning every point: the reference for tests and
 /// benchmarks.
 pub fn octant_nearest_brute_force(points: &[DVec3], p: DVec3) -> [Option<OctantHit>; 8] {
@@ -577,6 +645,32 @@ mod tests {
         let mut none = Vec::new();
         index.within(DVec3::splat(9.0), 0.01, &mut none);
         assert!(none.is_empty());
+    }
+
+    #[test]
+    fn points_within_a_factor_of_the_kth_equal_nearest_then_within() {
+        let points = random_points(3000, 11);
+        let index = OctantIndex::new(points.clone());
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
+        for _ in 0..300 {
+            let p = DVec3::new(rng.random_range(-0.2..1.2), rng.random(), rng.random());
+            let k = rng.random_range(1..40);
+            let factor = rng.random_range(1.0..6.0);
+            let kth = index.nearest(p, k).last().unwrap().1;
+            let (mut want, mut got) = (Vec::new(), vec![(7, 0.5)]);
+            index.within(p, factor * kth, &mut want);
+            assert_eq!(index.within_factor_of_kth(p, k, factor, &mut got), kth);
+            assert_eq!(got.remove(0), (7, 0.5));
+            got.sort_by_key(|e| e.0);
+            want.sort_by_key(|e| e.0);
+            assert_eq!(got, want);
+        }
+        // Fewer points than k: the farthest.
+        let few = OctantIndex::new(points[..5].to_vec());
+        let mut got = Vec::new();
+        let far = points[..5].iter().map(|q| q.distance_squared(DVec3::ZERO)).fold(0.0, f64::max);
+        assert_eq!(few.within_factor_of_kth(DVec3::ZERO, 9, 2.0, &mut got), far);
+        assert_eq!(got.len(), 5);
     }
 
     #[test]
