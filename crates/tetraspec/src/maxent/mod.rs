@@ -274,6 +274,10 @@ impl Step {
     }
 }
 
+/// Points per leaf of a tier's index: the radius queries scan every point of a leaf they
+/// reach, and smaller leaves than the octant queries' waste fewer distances outside the radius.
+const LEAF: usize = 32;
+
 /// The base colours of one tier (measured, or synthetic) and their index, kept in the index's
 /// position order so that the colours a query finds lie close together in memory.
 #[derive(Clone, Debug)]
@@ -298,7 +302,7 @@ impl Tier {
             return None;
         }
         let points: Vec<DVec3> = ids.iter().map(|&i| map.apply(up.base_xyz(i as usize).to_vec3())).collect();
-        let index = OctantIndex::new(points.clone());
+        let index = OctantIndex::with_leaf_size(points.clone(), LEAF);
         let ids: Vec<u32> = (0..ids.len() as u32).map(|p| ids[index.original_index(p) as usize]).collect();
         let points = (0..ids.len() as u32).map(|p| points[index.original_index(p) as usize]).collect();
         let xyz = ids.iter().map(|&i| up.base_xyz(i as usize).to_vec3()).collect();

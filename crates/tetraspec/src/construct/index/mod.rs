@@ -108,8 +108,15 @@ pub fn octant_of(p: DVec3, q: DVec3) -> usize {
 impl OctantIndex {
     /// Builds the tree over `points` (which must be finite).
     pub fn new(points: Vec<DVec3>) -> Self {
+        Self::with_leaf_size(points, LEAF_SIZE)
+    }
+
+    /// Builds the tree over `points` with leaves of up to `leaf_size` points (at least 1):
+    /// [`LEAF_SIZE`] suits the octant queries, smaller leaves the radius queries
+    /// ([`OctantIndex::within`]), which scan fewer points outside the radius.
+    pub fn with_leaf_size(points: Vec<DVec3>, leaf_size: usize) -> Self {
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new() };
+        let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new(), leaf_size: leaf_size.max(1) };
         let (root, bounds) = if points.is_empty() {
             (LEAF_BIT, Aabb { min: DVec3::ZERO, max: DVec3::ZERO })
         } else {
@@ -117,7 +124,7 @@ impl OctantIndex {
         };
         // Store the points in tree order so that a leaf's points are contiguous in memory.
         let sorted = order.iter().map(|&i| points[i as usize]).collect();
-        let Tree { nodes, leaves } = tree;
+        let Tree { nodes, leaves, .. } = tree;
         let mut index = OctantIndex {
             nodes,
             leaves,
@@ -427,6 +434,7 @@ pub fn octant_nearest_brute_force(points: &[DVec3], p: DVec3) -> [Option<OctantH
 struct Tree {
     nodes: Vec<Node>,
     leaves: Vec<Leaf>,
+    leaf_size: usize,
 }
 
 impl Tree {
@@ -439,7 +447,7 @@ impl Tree {
             max = max.max(points[i as usize]);
         }
         let bounds = Aabb { min, max };
-        if end - start <= LEAF_SIZE {
+        if end - start <= self.leaf_size {
             self.leaves.push(Leaf { bounds, start: start as u32, end: end as u32 });
             return ((self.leaves.len() - 1) as u32 | LEAF_BIT, bounds);
         }
