@@ -329,13 +329,7 @@ impl OctantIndex {
             top -= 1;
             let child = stack[top];
             if child & LEAF_BIT != 0 {
-                let leaf = &self.leaves[(child & !LEAF_BIT) as usize];
-                for j in leaf.start..leaf.end {
-                    let d2 = p.distance_squared(self.points[j as usize]);
-                    if d2 < r2 {
-                        out.push((j, d2));
-                    }
-                }
+                self.scan_leaf(&self.leaves[(child & !LEAF_BIT) as usize], p, r2, out);
                 continue;
             }
             let node = &self.nodes[child as usize];
@@ -350,6 +344,23 @@ impl OctantIndex {
 }
 
 impl OctantIndex {
+    /// Appends the points of `leaf` whose squared distance to `p` is below `r2` to `out`, as
+    /// (position, squared distance). Without branches: every point is written and the length
+    /// advances only past those inside, since whether a point near the radius is inside is
+    /// as good as random to a branch predictor.
+    #[inline(always)]
+    fn scan_leaf(&self, leaf: &Leaf, p: DVec3, r2: f64, out: &mut Vec<(u32, f64)>) {
+        let (start, end) = (leaf.start as usize, leaf.end as usize);
+        let mut len = out.len();
+        out.resize(len + (end - start), (0, 0.0));
+        for (j, q) in (start..end).zip(&self.points[start..end]) {
+            let d2 = p.distance_squared(*q);
+            out[len] = (j as u32, d2);
+            len += (d2 < r2) as usize;
+        }
+        out.truncate(len);
+    }
+
     /// The squared distance `d_k^2` from `p` to its `k`-th nearest point (the farthest, if
     /// there are fewer), and every point whose squared distance is below `factor d_k^2`
     /// (`factor >= 1`), appended to `out` as (position, squared distance) in no particular
@@ -376,19 +387,17 @@ impl OctantIndex {
                 if box_dist2(&leaf.bounds, p) >= limit {
                     continue;
                 }
-                for j in leaf.start..leaf.end {
-                    let d2 = p.distance_squared(self.points[j as usize]);
-                    if d2 < limit {
-                        out.push((j, d2));
-                        if top.len() < k || d2 < top[k - 1] {
-                            let at = top.partition_point(|&e| e <= d2);
-                            top.insert(at, d2);
-                            top.truncate(k);
-                            if top.len() == k {
-                                limit = factor * top[k - 1];
-                            }
-                        }
+                let from = out.len();
+                self.scan_leaf(leaf, p, limit, out);
+                for &(_, d2) in &out[from..] {
+                    if top.len() < k || d2 < top[k - 1] {
+                        let at = top.partition_point(|&e| e <= d2);
+                        top.insert(at, d2);
+                        top.truncate(k);
                     }
+                }
+                if top.len() == k {
+                    limit = factor * top[k - 1];
                 }
                 continue;
             }
