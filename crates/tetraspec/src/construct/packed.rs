@@ -31,7 +31,7 @@ impl PackedSpectra {
     pub(crate) fn blend_into(&self, blend: &[Contribution], out: &mut [f64; SAMPLES]) {
         // The spectra are rarely in cache: ask for all their lines at once, so that the misses
         // overlap instead of coming one spectrum after the other. (A blend of many, a hundred
-        // or so, streams through them, and the hardware's own prefetching keeps up.)
+        // or so, prefetches a few spectra ahead as it goes.)
         if blend.len() <= 8 {
             for v in blend {
                 prefetch(&self.spectra[v.index]);
@@ -62,18 +62,64 @@ impl PackedSpectra {
 
     /// [`PackedSpectra::sum`] with four lanes and fused multiply-adds, for the large blends
     /// of the maximum-entropy construction (the last bits may differ from the plain sum's).
+    /// The sums of [`BLOCK`] samples at a time stay in registers over a group of spectra, so
+    /// that `out` is not loaded and stored again for every spectrum; each sample still sums
+    /// the spectra in the blend's order.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn sum_avx2(&self, blend: &[Contribution], out: &mut [f64; SAMPLES]) {
+        use std::arch::x86_64::*;
         out.fill(0.0);
-        for v in blend {
-            let spectrum = &self.spectra[v.index];
-            for i in 0..SAMPLES {
-                out[i] = v.weight.mul_add(f64::from(spectrum[i]), out[i]);
+        // Groups small enough that their spectra stay in the first-level cache between the
+        // passes over their blocks of samples.
+        for (g, group) in blend.chunks(32).enumerate() {
+            for from in (0..SAMPLES - BLOCK + 1).step_by(BLOCK) {
+                let block: &mut [f64; BLOCK] = (&mut out[from..from + BLOCK]).try_into().expect("a block");
+                // SAFETY: each load reads BLOCK / 4 values within `block`.
+                let mut acc: [__m256d; BLOCK / 4] =
+                    std::array::from_fn(|k| unsafe { _mm256_loadu_pd(block.as_ptr().add(4 * k)) });
+                for (j, v) in group.iter().enumerate() {
+                    // The hardware cannot guess the next spectrum's address: ask for the one a
+                    // few ahead, so that its misses overlap this one's sums.
+                    if from == 0
+                        && let Some(ahead) = blend.get(32 * g + j + PREFETCH_AHEAD)
+                    {
+                        prefetch(&self.spectra[ahead.index]);
+                    }
+                    let w = _mm256_set1_pd(v.weight);
+                    let spectrum: &[f32; BLOCK] =
+                        self.spectra[v.index][from..from + BLOCK].try_into().expect("a block");
+                    for k in 0..BLOCK / 8 {
+                        // SAFETY: eight values within `spectrum`.
+                        let f = unsafe { _mm256_loadu_ps(spectrum.as_ptr().add(8 * k)) };
+                        let lo = _mm256_cvtps_pd(_mm256_castps256_ps128(f));
+                        let hi = _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(f));
+                        acc[2 * k] = _mm256_fmadd_pd(w, lo, acc[2 * k]);
+                        acc[2 * k + 1] = _mm256_fmadd_pd(w, hi, acc[2 * k + 1]);
+                    }
+                }
+                for (k, a) in acc.iter().enumerate() {
+                    // SAFETY: four values within `block`.
+                    unsafe { _mm256_storeu_pd(block.as_mut_ptr().add(4 * k), *a) };
+                }
+            }
+            for i in SAMPLES / BLOCK * BLOCK..SAMPLES {
+                for v in group {
+                    out[i] = v.weight.mul_add(f64::from(self.spectra[v.index][i]), out[i]);
+                }
             }
         }
     }
 }
+
+/// Samples [`PackedSpectra::sum_avx2`] sums at once: ten vectors of four, with the weight and
+/// the values loaded, within the sixteen registers.
+#[cfg(target_arch = "x86_64")]
+const BLOCK: usize = 40;
+
+/// How many spectra ahead [`PackedSpectra::sum_avx2`] prefetches.
+#[cfg(target_arch = "x86_64")]
+const PREFETCH_AHEAD: usize = 8;
 
 /// Clamps a blend to [0, 1]: its weights sum to 1 only to rounding, and the clamp absorbs the
 /// last ulp.
