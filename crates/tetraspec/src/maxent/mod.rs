@@ -347,6 +347,7 @@ impl Tier {
         factor: f64,
         search: Search,
         out: &mut Vec<(u32, f64)>,
+        nearest: &mut Vec<f64>,
         d2: &mut Vec<f64>,
     ) {
         let c = self.c * factor;
@@ -360,15 +361,19 @@ impl Tier {
                 let bound = match search {
                     Search::Index => {
                         out.clear();
-                        spread * self.index.within_factor_of_kth(q, 2 * self.k, spread, out)
+                        spread * self.index.within_factor_of_kth(q, 2 * self.k, spread, out, nearest)
                     }
                     Search::Scan => {
                         let bound = spread * self.kth2(q, 2 * self.k, search);
                         self.within(q, bound, search, out);
+                        nearest.clear();
+                        nearest.extend(out.iter().map(|e| e.1));
+                        nearest.sort_by(f64::total_cmp);
+                        nearest.truncate(2 * self.k);
                         bound
                     }
                 };
-                (smooth_scale2(out, self.k as f64, bound, d2), bound)
+                (smooth_scale2(out, self.k as f64, bound, nearest, d2), bound)
             }
         };
         // A query on top of k coincident colours still gets a radius that holds them.
@@ -387,17 +392,25 @@ impl Tier {
 }
 
 /// The squared scale `s^2` with `sum_i (1 - d_i^2 / s^2)_+^3 = k` over the squared distances
-/// `found` (every colour nearer than `sqrt(bound)`, where the sum is at least `k`). In
-/// `u = 1 / s^2` the sum is convex and decreasing, so Newton's method from `u = 1 / bound`
-/// climbs monotonically to the root. `d2` is scratch for the distances.
-fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64, d2: &mut Vec<f64>) -> f64 {
+/// `found` (every colour nearer than `sqrt(bound)`, where the sum is at least `k`), of which
+/// `nearest` are the smallest. In `u = 1 / s^2` the sum is convex and decreasing, so Newton's
+/// method from `u = 1 / bound` climbs monotonically to the root. It climbs first to the root of
+/// the nearest colours' sum, which is at most the whole sum, so that root lies at or below the
+/// whole one and starts its climb close to it: a few steps over the nearest instead of many
+/// over every colour. `d2` is scratch for the distances.
+fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64, nearest: &[f64], d2: &mut Vec<f64>) -> f64 {
     if bound.is_nan() || bound <= 0.0 || found.len() as f64 <= k {
         return bound.max(f64::MIN_POSITIVE);
     }
+    let start = climb(nearest, k, 1.0 / bound);
     // The distances contiguous, so that each iteration's sums vectorise.
     d2.clear();
     d2.extend(found.iter().map(|e| e.1));
-    let mut u = 1.0 / bound;
+    1.0 / climb(d2, k, start)
+}
+
+/// Newton's method for the `u` with `sum_i (1 - d2_i u)_+^3 = k`, from `u` (below it).
+fn climb(d2: &[f64], k: f64, mut u: f64) -> f64 {
     for _ in 0..60 {
         let (f, df) = count_and_slope(d2, u);
         if df.is_nan() || df >= 0.0 {
@@ -409,7 +422,7 @@ fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64, d2: &mut Vec<f64>) ->
             break;
         }
     }
-    1.0 / u
+    u
 }
 
 /// `sum_i t_i^3` and its derivative in `u`, `-3 sum_i d2_i t_i^2`, with `t_i = (1 - d2_i u)_+`.
@@ -468,6 +481,7 @@ struct Scratch {
     ids: Vec<usize>,
     problem: dual::Problem,
     found: Vec<(u32, f64)>,
+    nearest: Vec<f64>,
     d2: Vec<f64>,
 }
 
@@ -612,7 +626,7 @@ impl Maxent {
         search: Search,
         c: &mut Scratch,
     ) {
-        tier.neighbours(q, self.options.scale, factor, search, &mut c.found, &mut c.d2);
+        tier.neighbours(q, self.options.scale, factor, search, &mut c.found, &mut c.nearest, &mut c.d2);
         c.ids.reserve(c.found.len());
         for &(pos, t2) in &c.found {
             let prior = weight * self.options.kernel.eval2(t2);

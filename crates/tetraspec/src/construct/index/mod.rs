@@ -366,15 +366,22 @@ impl OctantIndex {
     /// (`factor >= 1`), appended to `out` as (position, squared distance) in no particular
     /// order: what [`OctantIndex::nearest`] and then [`OctantIndex::within`] find, in one
     /// traversal. It prunes at `factor` times the `k`-th distance found so far, which only
-    /// shrinks, so no point of the final set is missed.
-    pub fn within_factor_of_kth(&self, p: DVec3, k: usize, factor: f64, out: &mut Vec<(u32, f64)>) -> f64 {
+    /// shrinks, so no point of the final set is missed. `top` is left holding the `k` smallest
+    /// squared distances, ascending.
+    pub fn within_factor_of_kth(
+        &self,
+        p: DVec3,
+        k: usize,
+        factor: f64,
+        out: &mut Vec<(u32, f64)>,
+        top: &mut Vec<f64>,
+    ) -> f64 {
         let start = out.len();
         let k = k.clamp(1, self.points.len().max(1));
+        top.clear();
         if self.points.is_empty() {
             return 0.0;
         }
-        // The k smallest squared distances so far, ascending.
-        let mut top: Vec<f64> = Vec::with_capacity(k + 1);
         let mut limit = f64::INFINITY;
         let mut stack = [0u32; 64];
         stack[0] = self.root;
@@ -674,9 +681,10 @@ mod tests {
             let k = rng.random_range(1..40);
             let factor = rng.random_range(1.0..6.0);
             let kth = index.nearest(p, k).last().unwrap().1;
-            let (mut want, mut got) = (Vec::new(), vec![(7, 0.5)]);
+            let (mut want, mut got, mut top) = (Vec::new(), vec![(7, 0.5)], Vec::new());
             index.within(p, factor * kth, &mut want);
-            assert_eq!(index.within_factor_of_kth(p, k, factor, &mut got), kth);
+            assert_eq!(index.within_factor_of_kth(p, k, factor, &mut got, &mut top), kth);
+            assert_eq!(top, index.nearest(p, k).iter().map(|e| e.1).collect::<Vec<_>>());
             assert_eq!(got.remove(0), (7, 0.5));
             got.sort_by_key(|e| e.0);
             want.sort_by_key(|e| e.0);
@@ -686,7 +694,7 @@ mod tests {
         let few = OctantIndex::new(points[..5].to_vec());
         let mut got = Vec::new();
         let far = points[..5].iter().map(|q| q.distance_squared(DVec3::ZERO)).fold(0.0, f64::max);
-        assert_eq!(few.within_factor_of_kth(DVec3::ZERO, 9, 2.0, &mut got), far);
+        assert_eq!(few.within_factor_of_kth(DVec3::ZERO, 9, 2.0, &mut got, &mut Vec::new()), far);
         assert_eq!(got.len(), 5);
     }
 
