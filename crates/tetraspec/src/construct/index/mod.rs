@@ -421,12 +421,11 @@ impl OctantIndex {
         }
         let kth = top.last().copied().unwrap_or(0.0);
         let bound = factor * kth;
+        // Without branches, as in a leaf.
         let mut keep = start;
         for i in start..out.len() {
-            if out[i].1 < bound {
-                out[keep] = out[i];
-                keep += 1;
-            }
+            out[keep] = out[i];
+            keep += (out[i].1 < bound) as usize;
         }
         out.truncate(keep);
         kth
