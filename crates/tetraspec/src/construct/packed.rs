@@ -103,9 +103,10 @@ impl PackedSpectra {
                     unsafe { _mm256_storeu_pd(block.as_mut_ptr().add(4 * k), *a) };
                 }
             }
-            for i in SAMPLES / BLOCK * BLOCK..SAMPLES {
+            let rest = SAMPLES / BLOCK * BLOCK;
+            for (i, o) in out.iter_mut().enumerate().skip(rest) {
                 for v in group {
-                    out[i] = v.weight.mul_add(f64::from(self.spectra[v.index][i]), out[i]);
+                    *o = v.weight.mul_add(f64::from(self.spectra[v.index][i]), *o);
                 }
             }
         }
