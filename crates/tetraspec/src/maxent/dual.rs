@@ -32,8 +32,9 @@
 //! Each step computes `f`, then the gradient and the Hessian from the same exponentials
 //! (a line-search trial that fails the Armijo test needs only `f`, and is rejected before its
 //! derivatives are taken), with the exponentials shifted by the largest `lambda . d_i` (so
-//! that none overflows) and evaluated by [`exp`], a polynomial the compiler vectorises,
-//! accurate to a few units in the last place. The weights the solver returns are the ones its
+//! that none overflows) and evaluated by [`exp`]'s polynomial (which the compiler vectorises,
+//! and which is written out in AVX2 vectors where the CPU has them), accurate to a few units
+//! in the last place. The weights the solver returns are the ones its
 //! colour error was measured with, so the blend's colour is exact whatever the exponential's
 //! last bits.
 
