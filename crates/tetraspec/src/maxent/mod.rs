@@ -274,6 +274,10 @@ impl Step {
     }
 }
 
+/// Points per leaf of a tier's index: the radius queries scan every point of a leaf they
+/// reach, and smaller leaves than the octant queries' waste fewer distances outside the radius.
+const LEAF: usize = 32;
+
 /// The base colours of one tier (measured, or synthetic) and their index, kept in the index's
 /// position order so that the colours a query finds lie close together in memory.
 #[derive(Clone, Debug)]
@@ -298,7 +302,7 @@ impl Tier {
             return None;
         }
         let points: Vec<DVec3> = ids.iter().map(|&i| map.apply(up.base_xyz(i as usize).to_vec3())).collect();
-        let index = OctantIndex::new(points.clone());
+        let index = OctantIndex::with_leaf_size(points.clone(), LEAF);
         let ids: Vec<u32> = (0..ids.len() as u32).map(|p| ids[index.original_index(p) as usize]).collect();
         let points = (0..ids.len() as u32).map(|p| points[index.original_index(p) as usize]).collect();
         let xyz = ids.iter().map(|&i| up.base_xyz(i as usize).to_vec3()).collect();
@@ -335,16 +339,41 @@ impl Tier {
     /// The colours around `q` that take part, as (position in the tier, squared kernel
     /// argument `t^2 = d^2 / r^2` in [0, 1)), within `r`, `c` times the scale `s` (widened by
     /// `factor`).
-    fn neighbours(&self, q: DVec3, scale: Scale, factor: f64, search: Search, out: &mut Vec<(u32, f64)>) {
+    #[allow(clippy::too_many_arguments)]
+    fn neighbours(
+        &self,
+        q: DVec3,
+        scale: Scale,
+        factor: f64,
+        search: Search,
+        out: &mut Vec<(u32, f64)>,
+        nearest: &mut Vec<f64>,
+        d2: &mut Vec<f64>,
+    ) {
         let c = self.c * factor;
         let (s2, known) = match scale {
             Scale::Kth => (self.kth2(q, self.k, search), 0.0),
             Scale::Smooth => {
                 // At s = 2.2 d_2k the 2k nearest have (1 - d^2/s^2)^3 >= 0.502, so the count is
-                // at least k there: the root lies below, among the colours nearer than that.
-                let bound = 2.2 * 2.2 * self.kth2(q, 2 * self.k, search);
-                self.within(q, bound, search, out);
-                (smooth_scale2(out, self.k as f64, bound), bound)
+                // at least k there: the root lies below, among the colours nearer than that. The
+                // index finds the 2k nearest and those colours in one traversal.
+                let spread = 2.2 * 2.2;
+                let bound = match search {
+                    Search::Index => {
+                        out.clear();
+                        spread * self.index.within_factor_of_kth(q, 2 * self.k, spread, out, nearest)
+                    }
+                    Search::Scan => {
+                        let bound = spread * self.kth2(q, 2 * self.k, search);
+                        self.within(q, bound, search, out);
+                        nearest.clear();
+                        nearest.extend(out.iter().map(|e| e.1));
+                        nearest.sort_by(f64::total_cmp);
+                        nearest.truncate(2 * self.k);
+                        bound
+                    }
+                };
+                (smooth_scale2(out, self.k as f64, bound, nearest, d2), bound)
             }
         };
         // A query on top of k coincident colours still gets a radius that holds them.
@@ -363,23 +392,27 @@ impl Tier {
 }
 
 /// The squared scale `s^2` with `sum_i (1 - d_i^2 / s^2)_+^3 = k` over the squared distances
-/// `found` (every colour nearer than `sqrt(bound)`, where the sum is at least `k`). In
-/// `u = 1 / s^2` the sum is convex and decreasing, so Newton's method from `u = 1 / bound`
-/// climbs monotonically to the root.
-fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64) -> f64 {
+/// `found` (every colour nearer than `sqrt(bound)`, where the sum is at least `k`), of which
+/// `nearest` are the smallest. In `u = 1 / s^2` the sum is convex and decreasing, so Newton's
+/// method from `u = 1 / bound` climbs monotonically to the root. It climbs first to the root of
+/// the nearest colours' sum, which is at most the whole sum, so that root lies at or below the
+/// whole one and starts its climb close to it: a few steps over the nearest instead of many
+/// over every colour. `d2` is scratch for the distances.
+fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64, nearest: &[f64], d2: &mut Vec<f64>) -> f64 {
     if bound.is_nan() || bound <= 0.0 || found.len() as f64 <= k {
         return bound.max(f64::MIN_POSITIVE);
     }
-    let mut u = 1.0 / bound;
+    let start = climb(nearest, k, 1.0 / bound);
+    // The distances contiguous, so that each iteration's sums vectorise.
+    d2.clear();
+    d2.extend(found.iter().map(|e| e.1));
+    1.0 / climb(d2, k, start)
+}
+
+/// Newton's method for the `u` with `sum_i (1 - d2_i u)_+^3 = k`, from `u` (below it).
+fn climb(d2: &[f64], k: f64, mut u: f64) -> f64 {
     for _ in 0..60 {
-        let (mut f, mut df) = (0.0, 0.0);
-        for &(_, d2) in found {
-            let t = 1.0 - d2 * u;
-            if t > 0.0 {
-                f += t * t * t;
-                df -= 3.0 * d2 * t * t;
-            }
-        }
+        let (f, df) = count_and_slope(d2, u);
         if df.is_nan() || df >= 0.0 {
             break;
         }
@@ -389,7 +422,47 @@ fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64) -> f64 {
             break;
         }
     }
-    1.0 / u
+    u
+}
+
+/// `sum_i t_i^3` and its derivative in `u`, `-3 sum_i d2_i t_i^2`, with `t_i = (1 - d2_i u)_+`.
+/// With AVX2 and FMA, detected at run time, four lanes and fused multiply-adds.
+fn count_and_slope(d2: &[f64], u: f64) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { count_and_slope_avx2(d2, u) };
+    }
+    count_and_slope_with(d2, u)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn count_and_slope_avx2(d2: &[f64], u: f64) -> (f64, f64) {
+    count_and_slope_with(d2, u)
+}
+
+/// [`count_and_slope`] without branches, in interleaved lanes that vectorise (a branch on
+/// `t > 0` would be mispredicted for the many colours near the scale).
+#[inline(always)]
+fn count_and_slope_with(d2: &[f64], u: f64) -> (f64, f64) {
+    const LANES: usize = 8;
+    let (mut f, mut df) = ([0.0; LANES], [0.0; LANES]);
+    let mut chunks = d2.chunks_exact(LANES);
+    for c in &mut chunks {
+        for j in 0..LANES {
+            let t = (1.0 - c[j] * u).max(0.0);
+            f[j] += t * t * t;
+            df[j] -= c[j] * t * t;
+        }
+    }
+    let (mut f_rest, mut df_rest) = (0.0, 0.0);
+    for &d in chunks.remainder() {
+        let t = (1.0 - d * u).max(0.0);
+        f_rest += t * t * t;
+        df_rest -= d * t * t;
+    }
+    (f.iter().sum::<f64>() + f_rest, 3.0 * (df.iter().sum::<f64>() + df_rest))
 }
 
 fn is_constant(s: &Spectrum) -> bool {
@@ -402,12 +475,14 @@ thread_local! {
 }
 
 /// The colours one blend chooses from: base indices, the dual problem of their offsets from the
-/// query and their priors, and a tier's neighbours as found.
+/// query and their priors, and a tier's neighbours as found with their squared distances.
 #[derive(Default)]
 struct Scratch {
     ids: Vec<usize>,
     problem: dual::Problem,
     found: Vec<(u32, f64)>,
+    nearest: Vec<f64>,
+    d2: Vec<f64>,
 }
 
 impl Scratch {
@@ -551,7 +626,7 @@ impl Maxent {
         search: Search,
         c: &mut Scratch,
     ) {
-        tier.neighbours(q, self.options.scale, factor, search, &mut c.found);
+        tier.neighbours(q, self.options.scale, factor, search, &mut c.found, &mut c.nearest, &mut c.d2);
         c.ids.reserve(c.found.len());
         for &(pos, t2) in &c.found {
             let prior = weight * self.options.kernel.eval2(t2);

@@ -108,8 +108,15 @@ pub fn octant_of(p: DVec3, q: DVec3) -> usize {
 impl OctantIndex {
     /// Builds the tree over `points` (which must be finite).
     pub fn new(points: Vec<DVec3>) -> Self {
+        Self::with_leaf_size(points, LEAF_SIZE)
+    }
+
+    /// Builds the tree over `points` with leaves of up to `leaf_size` points (at least 1):
+    /// [`LEAF_SIZE`] suits the octant queries, smaller leaves the radius queries
+    /// ([`OctantIndex::within`]), which scan fewer points outside the radius.
+    pub fn with_leaf_size(points: Vec<DVec3>, leaf_size: usize) -> Self {
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new() };
+        let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new(), leaf_size: leaf_size.max(1) };
         let (root, bounds) = if points.is_empty() {
             (LEAF_BIT, Aabb { min: DVec3::ZERO, max: DVec3::ZERO })
         } else {
@@ -117,7 +124,7 @@ impl OctantIndex {
         };
         // Store the points in tree order so that a leaf's points are contiguous in memory.
         let sorted = order.iter().map(|&i| points[i as usize]).collect();
-        let Tree { nodes, leaves } = tree;
+        let Tree { nodes, leaves, .. } = tree;
         let mut index = OctantIndex {
             nodes,
             leaves,
@@ -322,13 +329,7 @@ impl OctantIndex {
             top -= 1;
             let child = stack[top];
             if child & LEAF_BIT != 0 {
-                let leaf = &self.leaves[(child & !LEAF_BIT) as usize];
-                for j in leaf.start..leaf.end {
-                    let d2 = p.distance_squared(self.points[j as usize]);
-                    if d2 < r2 {
-                        out.push((j, d2));
-                    }
-                }
+                self.scan_leaf(&self.leaves[(child & !LEAF_BIT) as usize], p, r2, out);
                 continue;
             }
             let node = &self.nodes[child as usize];
@@ -339,6 +340,95 @@ impl OctantIndex {
                 }
             }
         }
+    }
+}
+
+impl OctantIndex {
+    /// Appends the points of `leaf` whose squared distance to `p` is below `r2` to `out`, as
+    /// (position, squared distance). Without branches: every point is written and the length
+    /// advances only past those inside, since whether a point near the radius is inside is
+    /// as good as random to a branch predictor.
+    #[inline(always)]
+    fn scan_leaf(&self, leaf: &Leaf, p: DVec3, r2: f64, out: &mut Vec<(u32, f64)>) {
+        let (start, end) = (leaf.start as usize, leaf.end as usize);
+        let mut len = out.len();
+        out.resize(len + (end - start), (0, 0.0));
+        for (j, q) in (start..end).zip(&self.points[start..end]) {
+            let d2 = p.distance_squared(*q);
+            out[len] = (j as u32, d2);
+            len += (d2 < r2) as usize;
+        }
+        out.truncate(len);
+    }
+
+    /// The squared distance `d_k^2` from `p` to its `k`-th nearest point (the farthest, if
+    /// there are fewer), and every point whose squared distance is below `factor d_k^2`
+    /// (`factor >= 1`), appended to `out` as (position, squared distance) in no particular
+    /// order: what [`OctantIndex::nearest`] and then [`OctantIndex::within`] find, in one
+    /// traversal. It prunes at `factor` times the `k`-th distance found so far, which only
+    /// shrinks, so no point of the final set is missed. `top` is left holding the `k` smallest
+    /// squared distances, ascending.
+    pub fn within_factor_of_kth(
+        &self,
+        p: DVec3,
+        k: usize,
+        factor: f64,
+        out: &mut Vec<(u32, f64)>,
+        top: &mut Vec<f64>,
+    ) -> f64 {
+        let start = out.len();
+        let k = k.clamp(1, self.points.len().max(1));
+        top.clear();
+        if self.points.is_empty() {
+            return 0.0;
+        }
+        let mut limit = f64::INFINITY;
+        let mut stack = [0u32; 64];
+        stack[0] = self.root;
+        let mut size = 1;
+        while size > 0 {
+            size -= 1;
+            let child = stack[size];
+            if child & LEAF_BIT != 0 {
+                let leaf = &self.leaves[(child & !LEAF_BIT) as usize];
+                if box_dist2(&leaf.bounds, p) >= limit {
+                    continue;
+                }
+                let from = out.len();
+                self.scan_leaf(leaf, p, limit, out);
+                for &(_, d2) in &out[from..] {
+                    if top.len() < k || d2 < top[k - 1] {
+                        let at = top.partition_point(|&e| e <= d2);
+                        top.insert(at, d2);
+                        top.truncate(k);
+                    }
+                }
+                if top.len() == k {
+                    limit = factor * top[k - 1];
+                }
+                continue;
+            }
+            let node = &self.nodes[child as usize];
+            let d = node.boxes.map(|b| box_dist2(&b, p));
+            // The nearer child on top of the stack, so that the k-th distance shrinks early.
+            let order = if d[0] <= d[1] { [1, 0] } else { [0, 1] };
+            for side in order {
+                if d[side] < limit {
+                    stack[size] = node.children[side];
+                    size += 1;
+                }
+            }
+        }
+        let kth = top.last().copied().unwrap_or(0.0);
+        let bound = factor * kth;
+        // Without branches, as in a leaf.
+        let mut keep = start;
+        for i in start..out.len() {
+            out[keep] = out[i];
+            keep += (out[i].1 < bound) as usize;
+        }
+        out.truncate(keep);
+        kth
     }
 }
 
@@ -359,6 +449,7 @@ pub fn octant_nearest_brute_force(points: &[DVec3], p: DVec3) -> [Option<OctantH
 struct Tree {
     nodes: Vec<Node>,
     leaves: Vec<Leaf>,
+    leaf_size: usize,
 }
 
 impl Tree {
@@ -371,7 +462,7 @@ impl Tree {
             max = max.max(points[i as usize]);
         }
         let bounds = Aabb { min, max };
-        if end - start <= LEAF_SIZE {
+        if end - start <= self.leaf_size {
             self.leaves.push(Leaf { bounds, start: start as u32, end: end as u32 });
             return ((self.leaves.len() - 1) as u32 | LEAF_BIT, bounds);
         }
@@ -577,6 +668,33 @@ mod tests {
         let mut none = Vec::new();
         index.within(DVec3::splat(9.0), 0.01, &mut none);
         assert!(none.is_empty());
+    }
+
+    #[test]
+    fn points_within_a_factor_of_the_kth_equal_nearest_then_within() {
+        let points = random_points(3000, 11);
+        let index = OctantIndex::new(points.clone());
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(12);
+        for _ in 0..300 {
+            let p = DVec3::new(rng.random_range(-0.2..1.2), rng.random(), rng.random());
+            let k = rng.random_range(1..40);
+            let factor = rng.random_range(1.0..6.0);
+            let kth = index.nearest(p, k).last().unwrap().1;
+            let (mut want, mut got, mut top) = (Vec::new(), vec![(7, 0.5)], Vec::new());
+            index.within(p, factor * kth, &mut want);
+            assert_eq!(index.within_factor_of_kth(p, k, factor, &mut got, &mut top), kth);
+            assert_eq!(top, index.nearest(p, k).iter().map(|e| e.1).collect::<Vec<_>>());
+            assert_eq!(got.remove(0), (7, 0.5));
+            got.sort_by_key(|e| e.0);
+            want.sort_by_key(|e| e.0);
+            assert_eq!(got, want);
+        }
+        // Fewer points than k: the farthest.
+        let few = OctantIndex::new(points[..5].to_vec());
+        let mut got = Vec::new();
+        let far = points[..5].iter().map(|q| q.distance_squared(DVec3::ZERO)).fold(0.0, f64::max);
+        assert_eq!(few.within_factor_of_kth(DVec3::ZERO, 9, 2.0, &mut got, &mut Vec::new()), far);
+        assert_eq!(got.len(), 5);
     }
 
     #[test]
