@@ -73,8 +73,8 @@ impl std::fmt::Debug for Grid {
 }
 
 /// The default sRGB grid (D65, CIE 1931, default base and options), baked on first use. It
-/// takes about a quarter of a second, most of it building the default upsampler, so no file
-/// or cache is involved.
+/// takes about 0.4 s, half of it building the default upsampler, the rest the nodes and their
+/// fit, so no file or cache is involved.
 pub static DEFAULT_SRGB: LazyLock<Grid> = LazyLock::new(|| {
     Grid::bake(&Upsampler::default_d65(), RgbSpace::Srgb, DEFAULT_RESOLUTION, &|_, _| {})
         .expect("the default resolution is valid")
