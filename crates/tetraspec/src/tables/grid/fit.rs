@@ -12,8 +12,9 @@
 //!
 //! where `x_m` are the `M` colours of the base's measured spectra inside the grid's cube (where
 //! the colours of real surfaces lie), `phi_n` the trilinear weight of node `n`, `v_n` the
-//! node's share of the cube's volume and `beta` [`BETA`]. The second term holds the nodes
-//! where no measured colour reaches to the samples. The normal equations
+//! node's share of the cube's volume and `beta` [`BETA`]. The second term holds to their
+//! samples the nodes that no measured colour reaches. With `w = (1 - beta) / M` and
+//! `V = diag(v_n)`, the normal equations
 //! `(sum_m w phi phi^T + beta V) c = sum_m w phi f + beta V S` have one symmetric positive
 //! definite matrix for all 81 wavelengths, sparse (a node couples with the nodes of the cells
 //! it shares with a measured colour); they are solved by conjugate gradients with a diagonal
