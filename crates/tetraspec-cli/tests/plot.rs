@@ -207,6 +207,14 @@ fn ramp_strips_per_method_under_three_lights() {
     bad(d, &["ramp", "--from", "#zz0000", "--to", "#ffffff", "-o", &o], "--from");
     bad(d, &["ramp", "--from", "#000000", "--to", "1,2", "-o", &o], "--to");
     bad(d, &["ramp", "--from", "#000000", "--to", "#ffffff", "--steps", "0", "-o", &o], "--steps");
+    // The grid of the blend's constructions, and a grid of a table refused.
+    let mut of_maxent = vec!["ramp", "--from", "#3a5f8a", "--to", "#b08a3c", "--steps", "20"];
+    of_maxent.extend(["--method", "grid", "--grid-construction", "maxent"]);
+    of_maxent.extend(FAST);
+    svg(dir.path(), "g.svg", &of_maxent, &["grid", "max step dE"]);
+    let grid_of_table =
+        ["ramp", "--from", "#000", "--to", "#fff", "--method", "grid", "--grid-construction", "sigmoid"];
+    bad(d, &[&grid_of_table[..], &["-o", &o]].concat(), "direct method");
 }
 
 #[test]

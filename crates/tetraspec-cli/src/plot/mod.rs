@@ -82,6 +82,10 @@ pub struct CompareArgs {
     /// Nodes per axis of the grid baked for the grid method.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_RESOLUTION, value_parser = crate::common::count_in(2..=tetraspec::tables::grid::MAX_RESOLUTION as u64))]
     pub grid_resolution: usize,
+    /// The direct method whose constructions the grid's nodes hold (maxent or tetra)
+    /// [default: the default direct method].
+    #[arg(long, value_parser = method_parser(), value_name = "METHOD")]
+    pub grid_construction: Option<MethodKind>,
     /// Nodes per axis of the sigmoid table baked for the sigmoid method.
     #[arg(long, value_name = "N", default_value_t = SigmoidTable::DEFAULT_RESOLUTION, value_parser = crate::common::count_in(2..=SigmoidTable::MAX_RESOLUTION as u64))]
     pub sigmoid_resolution: usize,
@@ -115,12 +119,14 @@ impl CompareArgs {
         kinds
             .iter()
             .map(|&kind| {
+                let d = Recipe::new(kind);
                 let recipe = Recipe {
                     space,
                     grid_resolution: self.grid_resolution,
+                    grid_nodes: self.grid_construction.unwrap_or(d.grid_nodes),
                     sigmoid_resolution: self.sigmoid_resolution,
                     maxent: self.maxent.options()?,
-                    ..Recipe::new(kind)
+                    ..d
                 };
                 Ok(recipe.build(colorimeter, given(&up))?)
             })
