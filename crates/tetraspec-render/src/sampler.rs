@@ -70,19 +70,35 @@ pub fn power_heuristic(a: f32, b: f32) -> f32 {
     if a2 + b2 > 0.0 { a2 / (a2 + b2) } else { 0.0 }
 }
 
+/// `(sin t, cos t)` for `|t| <= pi/4`, by their Taylor polynomials to degree 9 and 10 (error
+/// below 3e-9 there, under the rounding of f32).
+#[inline]
+fn sin_cos_quarter(t: f32) -> (f32, f32) {
+    let t2 = t * t;
+    let s =
+        t * (1.0 + t2 * (-1.0 / 6.0 + t2 * (1.0 / 120.0 + t2 * (-1.0 / 5040.0 + t2 * (1.0 / 362_880.0)))));
+    let c = 1.0
+        + t2 * (-0.5
+            + t2 * (1.0 / 24.0 + t2 * (-1.0 / 720.0 + t2 * (1.0 / 40_320.0 + t2 * (-1.0 / 3_628_800.0)))));
+    (s, c)
+}
+
 /// Cosine-weighted direction about +z, and its density.
 #[inline]
 pub fn cosine_hemisphere(u: Vec2) -> (Vec3A, f32) {
     // Concentric map (Shirley and Chiu 1997) of the square to the disk, lifted to the hemisphere.
+    // The angle is phi = t or pi/2 - t with |t| <= pi/4, so its sine and cosine are those of t
+    // (swapped in the second case): short polynomials, cheaper than the library's sincos.
     let a = 2.0 * u - Vec2::ONE;
-    let (r, phi) = if a == Vec2::ZERO {
+    let (x, y) = if a == Vec2::ZERO {
         (0.0, 0.0)
     } else if a.x.abs() > a.y.abs() {
-        (a.x, PI / 4.0 * (a.y / a.x))
+        let (s, c) = sin_cos_quarter(PI / 4.0 * (a.y / a.x));
+        (a.x * c, a.x * s)
     } else {
-        (a.y, PI / 2.0 - PI / 4.0 * (a.x / a.y))
+        let (s, c) = sin_cos_quarter(PI / 4.0 * (a.x / a.y));
+        (a.y * s, a.y * c)
     };
-    let (x, y) = (r * phi.cos(), r * phi.sin());
     let z = (1.0 - x * x - y * y).max(0.0).sqrt();
     (Vec3A::new(x, y, z), z / PI)
 }
@@ -90,6 +106,15 @@ pub fn cosine_hemisphere(u: Vec2) -> (Vec3A, f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quarter_sine_and_cosine_match_the_library() {
+        for k in -1000..=1000 {
+            let t = k as f32 / 1000.0 * PI / 4.0;
+            let (s, c) = sin_cos_quarter(t);
+            assert!((s - t.sin()).abs() < 2e-7 && (c - t.cos()).abs() < 2e-7, "{t}: {s} {c}");
+        }
+    }
 
     #[test]
     fn streams_of_neighbouring_samples_and_pixels_are_uncorrelated() {

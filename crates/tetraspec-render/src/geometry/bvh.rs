@@ -6,7 +6,7 @@
 
 use std::mem::MaybeUninit;
 
-use glam::{Vec3A, Vec4};
+use glam::{Vec2, Vec3A, Vec4};
 
 use super::{Aabb, Primitive, Ray};
 
@@ -100,9 +100,10 @@ impl Bvh {
         self.bounds
     }
 
-    /// The nearest hit: distance and reordered primitive index.
+    /// The nearest hit: distance, reordered primitive index and the hit's surface parameters
+    /// ([`Primitive::intersect_params`]).
     #[inline(always)]
-    pub fn intersect(&self, ray: &Ray) -> Option<(f32, u32)> {
+    pub fn intersect(&self, ray: &Ray) -> Option<(f32, u32, Vec2)> {
         self.traverse::<false>(ray)
     }
 
@@ -114,13 +115,13 @@ impl Bvh {
 
     /// The nearest hit by testing every primitive: the baseline the hierarchy is measured and
     /// tested against.
-    pub fn intersect_brute_force(&self, ray: &Ray) -> Option<(f32, u32)> {
+    pub fn intersect_brute_force(&self, ray: &Ray) -> Option<(f32, u32, Vec2)> {
         let mut ray = *ray;
         let mut best = None;
         for (i, p) in self.prims.iter().enumerate() {
-            if let Some(t) = p.intersect_t(&ray) {
+            if let Some((t, params)) = p.intersect_params(&ray) {
                 ray.t_max = t;
-                best = Some((t, i as u32));
+                best = Some((t, i as u32, params));
             }
         }
         best
@@ -136,7 +137,7 @@ impl Bvh {
     // Inlined into the integrators' loops, where it is most of the time: as a call, it and the
     // thread-local stack's access cost a fifth more per path.
     #[inline(always)]
-    fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(f32, u32)> {
+    fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(f32, u32, Vec2)> {
         let mut ray = *ray;
         let mut best = None;
         // Tests a leaf's primitives; true when the traversal may stop.
@@ -144,9 +145,9 @@ impl Bvh {
             let first = ((code & !LEAF) >> 4) as usize;
             let count = (code & 15) as usize;
             for i in first..first + count {
-                if let Some(t) = self.prims[i].intersect_t(ray) {
+                if let Some((t, params)) = self.prims[i].intersect_params(ray) {
                     ray.t_max = t;
-                    best = Some((t, i as u32));
+                    best = Some((t, i as u32, params));
                     if ANY {
                         return true;
                     }
@@ -389,8 +390,8 @@ mod tests {
             let o = Vec3A::new(r() * 12.0 - 1.0, r() * 12.0 - 1.0, r() * 12.0 - 1.0);
             let d = Vec3A::new(r() - 0.5, r() - 0.5, r() - 0.5).normalize();
             let ray = Ray::new(o, d);
-            let linear = bvh.intersect_brute_force(&ray).map(|(t, _)| t);
-            let got = bvh.intersect(&ray).map(|(t, _)| t);
+            let linear = bvh.intersect_brute_force(&ray).map(|(t, ..)| t);
+            let got = bvh.intersect(&ray).map(|(t, ..)| t);
             assert_eq!(got.is_some(), linear.is_some());
             if let (Some(a), Some(b)) = (got, linear) {
                 assert!((a - b).abs() < 1e-5);

@@ -300,22 +300,31 @@ impl Primitive {
         }
     }
 
-    /// The hit at distance `t` along `ray` (which must be a hit of this primitive).
-    pub fn hit(&self, ray: &Ray, t: f32, index: u32) -> Hit {
+    /// Distance to the nearest hit within the ray and the hit's surface parameters (a
+    /// triangle's barycentrics, a parallelogram's edge coordinates; zero for the others), if
+    /// any: what [`Primitive::hit`] needs, found by the one test.
+    // Inlined into the traversal's leaf loop: as a call it is a tenth of a path's time.
+    #[inline(always)]
+    pub fn intersect_params(&self, ray: &Ray) -> Option<(f32, Vec2)> {
+        match &self.shape {
+            Shape::Triangle(t) => t.intersect(ray).map(|h| (h.0, Vec2::new(h.1, h.2))),
+            Shape::Quad(q) => q.intersect(ray).map(|h| (h.0, Vec2::new(h.1, h.2))),
+            Shape::Sphere(s) => s.intersect(ray).map(|t| (t, Vec2::ZERO)),
+            Shape::Disk(d) => d.intersect(ray).map(|t| (t, Vec2::ZERO)),
+        }
+    }
+
+    /// The hit at distance `t` along `ray`, with the surface parameters
+    /// [`Primitive::intersect_params`] found (`ray` must meet this primitive there).
+    pub fn hit(&self, ray: &Ray, t: f32, params: Vec2, index: u32) -> Hit {
         let point = ray.at(t);
+        let (u, v) = (params.x, params.y);
         let (normal, tangent, uv, point) = match &self.shape {
             Shape::Triangle(tri) => {
-                // Recompute barycentrics at the hit: cheaper than carrying them through the BVH.
-                let (u, v) =
-                    tri.intersect(&Ray { t_max: f32::INFINITY, ..*ray }).map_or((0.0, 0.0), |h| (h.1, h.2));
                 let (p, uv) = tri.point_uv(u, v);
                 (tri.normal(), tri.e1, uv, p)
             }
-            Shape::Quad(q) => {
-                let (u, v) =
-                    q.intersect(&Ray { t_max: f32::INFINITY, ..*ray }).map_or((0.0, 0.0), |h| (h.1, h.2));
-                (q.n, q.e1, q.uv0 + u * q.duv[0] + v * q.duv[1], q.p0 + u * q.e1 + v * q.e2)
-            }
+            Shape::Quad(q) => (q.n, q.e1, q.uv0 + u * q.duv[0] + v * q.duv[1], q.p0 + u * q.e1 + v * q.e2),
             Shape::Sphere(s) => {
                 let n = (point - s.centre).normalize_or_zero();
                 (n, n.any_orthogonal_vector(), s.uv(n), s.centre + s.radius * n)

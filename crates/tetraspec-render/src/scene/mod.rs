@@ -376,7 +376,10 @@ pub struct BruteForce;
 impl Trace for Accelerated {
     #[inline(always)]
     fn intersect(scene: &Scene, ray: &Ray) -> Option<Hit> {
-        scene.bvh.intersect(ray).map(|(t, i)| scene.bvh.primitives()[i as usize].hit(ray, t, i))
+        scene
+            .bvh
+            .intersect(ray)
+            .map(|(t, i, params)| scene.bvh.primitives()[i as usize].hit(ray, t, params, i))
     }
 
     #[inline(always)]
@@ -387,7 +390,10 @@ impl Trace for Accelerated {
 
 impl Trace for BruteForce {
     fn intersect(scene: &Scene, ray: &Ray) -> Option<Hit> {
-        scene.bvh.intersect_brute_force(ray).map(|(t, i)| scene.bvh.primitives()[i as usize].hit(ray, t, i))
+        scene
+            .bvh
+            .intersect_brute_force(ray)
+            .map(|(t, i, params)| scene.bvh.primitives()[i as usize].hit(ray, t, params, i))
     }
 
     fn occluded(scene: &Scene, ray: &Ray) -> bool {
