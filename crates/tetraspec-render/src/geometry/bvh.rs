@@ -2,7 +2,8 @@
 //! surface-area heuristic (Wald 2007, "On fast construction of SAH-based bounding volume
 //! hierarchies"), collapsed into a four-wide tree whose nodes hold their children's boxes in
 //! SIMD lanes (as Embree does), so one visit tests four boxes at once. Traversal goes nearest
-//! child first with a fixed stack, and skips what lies beyond the nearest hit so far.
+//! child first with a fixed stack (a shadow ray, which stops at any hit, in lane order), and
+//! skips what lies beyond the nearest hit so far.
 
 use std::mem::MaybeUninit;
 
@@ -189,7 +190,8 @@ impl Bvh {
                     if mask & (1 << lane) != 0 {
                         let entry = (n.child[lane], near[lane]);
                         let mut j = k;
-                        while j > 0 && hits[j - 1].1 < entry.1 {
+                        // A shadow ray stops at any hit: the order of the boxes does not pay.
+                        while !ANY && j > 0 && hits[j - 1].1 < entry.1 {
                             hits[j] = hits[j - 1];
                             j -= 1;
                         }
