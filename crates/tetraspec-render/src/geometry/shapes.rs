@@ -292,12 +292,7 @@ impl Primitive {
     /// Distance to the nearest hit within the ray, if any.
     #[inline]
     pub fn intersect_t(&self, ray: &Ray) -> Option<f32> {
-        match &self.shape {
-            Shape::Triangle(t) => t.intersect(ray).map(|h| h.0),
-            Shape::Quad(q) => q.intersect(ray).map(|h| h.0),
-            Shape::Sphere(s) => s.intersect(ray),
-            Shape::Disk(d) => d.intersect(ray),
-        }
+        self.intersect_params(ray).map(|h| h.0)
     }
 
     /// Distance to the nearest hit within the ray and the hit's surface parameters (a

@@ -56,6 +56,13 @@ pub(super) fn locate(positions: &[f64], x: f64) -> (usize, f64) {
     (i, ((x - positions[i]) / (positions[i + 1] - positions[i])).clamp(0.0, 1.0))
 }
 
+/// The node offsets of a cell's eight corners from its first node in an `n`-per-axis grid
+/// (x fastest), in the order of [`trilinear`]'s weights.
+#[inline]
+pub(super) fn corner_offsets(n: usize) -> [usize; 8] {
+    [0, 1, n, n + 1, n * n, n * n + 1, n * n + n, n * n + n + 1]
+}
+
 /// The trilinear weights of a cell's corners (x fastest) at fractions `(u, v, w)`.
 pub(super) fn trilinear(u: f64, v: f64, w: f64) -> [f64; 8] {
     let (a, b, c) = (1.0 - u, 1.0 - v, 1.0 - w);
@@ -159,7 +166,7 @@ pub(super) fn fit(method: &dyn Method, space: RgbSpace, n: usize, nodes: &mut [f
         .par_iter()
         .map(|&rgb| Ok(method.answer_rgb(space, rgb)?.spectrum.values().to_vec()))
         .collect::<Result<_>>()?;
-    let corner_offsets = [0, 1, n, n + 1, n * n, n * n + 1, n * n + n, n * n + n + 1];
+    let corner_offsets = corner_offsets(n);
     let w = if colours.is_empty() { 0.0 } else { (1.0 - BETA) / colours.len() as f64 };
     let mut cells = std::collections::BTreeMap::<usize, ([[f64; 8]; 8], Vec<(usize, [f64; 8])>)>::new();
     for (m, rgb) in colours.iter().enumerate() {
@@ -275,8 +282,8 @@ mod tests {
                 }
             }
         }
-        let offsets = [0, 1, n, n + 1, n * n, n * n + 1, n * n + n, n * n + n + 1];
-        system.blocks = blocks.into_iter().map(|(first, b)| (offsets.map(|o| first + o), b)).collect();
+        system.blocks =
+            blocks.into_iter().map(|(first, b)| (corner_offsets(n).map(|o| first + o), b)).collect();
         system
     }
 
@@ -366,7 +373,7 @@ mod tests {
         let interpolate = |nodes: &[f64], rgb: [f64; 3]| {
             let [(i, u), (j, v), (k, t)] = rgb.map(|x| locate(&p, x));
             let first = (k * n + j) * n + i;
-            let corners = [0, 1, n, n + 1, n * n, n * n + 1, n * n + n, n * n + n + 1];
+            let corners = corner_offsets(n);
             let w = trilinear(u, v, t);
             (0..SAMPLES)
                 .map(|l| (0..8).map(|a| w[a] * nodes[(first + corners[a]) * SAMPLES + l]).sum::<f64>())

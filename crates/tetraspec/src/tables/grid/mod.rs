@@ -225,9 +225,9 @@ impl Grid {
     /// with a mapped node, or outside the cube.
     pub fn input(&self, rgb: [f32; 3]) -> crate::methods::TableInput {
         let (base, _) = self.cell(rgb);
-        let n = self.res as u32;
-        let corners = [0, 1, n, n + 1, n * n, n * n + 1, n * n + n, n * n + n + 1];
-        let mapped = corners.iter().any(|c| self.mapped.binary_search(&(base as u32 + c)).is_ok());
+        let mapped = fit::corner_offsets(self.res)
+            .iter()
+            .any(|c| self.mapped.binary_search(&((base + c) as u32)).is_ok());
         super::table_input(rgb, mapped)
     }
 
@@ -257,6 +257,8 @@ impl Grid {
         let (base, [fx, fy, fz]) = self.cell(rgb);
         let n = self.res;
         let o = base * SAMPLES;
+        // The corners of [`fit::corner_offsets`], written out in f32 offsets: mapping that
+        // array costs a lookup of one wavelength 6% more.
         let (dx, dy, dz) = (SAMPLES, n * SAMPLES, n * n * SAMPLES);
         let offsets = [o, o + dx, o + dy, o + dx + dy, o + dz, o + dx + dz, o + dy + dz, o + dx + dy + dz];
         let (gx, gy, gz) = (1.0 - fx, 1.0 - fy, 1.0 - fz);
