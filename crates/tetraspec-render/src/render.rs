@@ -22,7 +22,7 @@ use rayon::prelude::*;
 
 use crate::film::{Bands, Image, PixelBounds, PixelSum, Splats};
 use crate::integrator::{Integrator, bdpt, radiance};
-use crate::sampler::Sampler;
+use crate::sampler::{PixelStreams, Sampler};
 use crate::scene::{Accelerated, BruteForce, Scene, Trace};
 use crate::spectral::{Cmf, Wavelengths};
 
@@ -179,11 +179,15 @@ fn render_tile<T: Trace, const BDPT: bool>(
         for x in xs.clone() {
             let index = (y * width + x) as u64;
             let shift = Sampler::pixel_shift(seed, index);
+            let streams = PixelStreams::new(seed, index);
             let mut sum = PixelSum::new(bands);
             for s in samples.clone() {
-                let mut sampler = Sampler::for_sample(seed, index, u64::from(s));
-                // Stratified over all the pixel's samples, rotated by the pixel's shift.
-                let u = (shift + (s as f32 + 0.5) / spp as f32).fract();
+                let mut sampler = streams.sample(u64::from(s));
+                // Stratified over all the pixel's samples, rotated by the pixel's shift: the
+                // sum is in [0, 2), so its fraction is one subtraction (`fract` would be a
+                // library call on the baseline x86-64 target).
+                let u = shift + (s as f32 + 0.5) / spp as f32;
+                let u = if u >= 1.0 { u - 1.0 } else { u };
                 let mut wl = Wavelengths::sample(u);
                 let p = Vec2::new(x as f32, y as f32) + sampler.uniform2();
                 let ray = scene.camera().ray(p);

@@ -17,37 +17,60 @@ pub struct Sampler {
     rng: Pcg32,
 }
 
-/// 64 bits hashed from a seed and two indices: SplitMix64 applied to each in turn, so that
-/// nearby pixels and samples start far apart.
-fn hash(seed: u64, a: u64, b: u64) -> u64 {
-    let mut h = SplitMix64::new(seed).next_u64();
-    h = SplitMix64::new(h ^ a).next_u64();
-    SplitMix64::new(h ^ b).next_u64()
+/// SplitMix64's output for `x` (one step from state `x`): nearby inputs give far-apart
+/// outputs.
+#[inline]
+fn mix(x: u64) -> u64 {
+    SplitMix64::new(x).next_u64()
+}
+
+/// The random streams of one pixel's samples: the pixel's part of the hash taken once, so
+/// that each sample's generator costs one mixing step.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelStreams {
+    key: u64,
+    pixel: u64,
+}
+
+impl PixelStreams {
+    /// The streams of pixel `pixel` (its index in the full image, rows from the top) for a
+    /// render seed.
+    #[inline]
+    pub fn new(seed: u64, pixel: u64) -> Self {
+        PixelStreams { key: mix(mix(seed) ^ pixel), pixel }
+    }
+
+    /// The generator of sample `sample`: [`Sampler::for_sample`] of this pixel.
+    #[inline]
+    pub fn sample(&self, sample: u64) -> Sampler {
+        // The stream (odd increment) from the pixel, the state from seed, pixel and sample.
+        Sampler { rng: Pcg32::new(mix(self.key ^ sample), self.pixel.wrapping_mul(2).wrapping_add(1)) }
+    }
 }
 
 impl Sampler {
     /// The generator of sample `sample` of pixel `pixel` (its index in the full image, rows
-    /// from the top) for a render seed.
+    /// from the top) for a render seed. A loop over a pixel's samples takes them from
+    /// [`PixelStreams`], which gives the same generators.
     ///
     /// ```
-    /// use tetraspec_render::sampler::Sampler;
+    /// use tetraspec_render::sampler::{PixelStreams, Sampler};
     ///
     /// let mut a = Sampler::for_sample(7, 1000, 3);
-    /// let mut b = Sampler::for_sample(7, 1000, 3);
+    /// let mut b = PixelStreams::new(7, 1000).sample(3);
     /// assert_eq!(a.uniform(), b.uniform());
     /// assert_ne!(Sampler::for_sample(7, 1000, 4).uniform(), Sampler::for_sample(7, 1001, 3).uniform());
     /// ```
     pub fn for_sample(seed: u64, pixel: u64, sample: u64) -> Self {
-        let state = hash(seed, pixel, sample);
-        // The stream (odd increment) from the pixel, the state from all three.
-        Sampler { rng: Pcg32::new(state, pixel.wrapping_mul(2).wrapping_add(1)) }
+        PixelStreams::new(seed, pixel).sample(sample)
     }
 
     /// The pixel's shift of its stratified hero wavelengths (a Cranley-Patterson rotation),
     /// in [0, 1): the same for every sample of the pixel, so that the strata of its samples
     /// are those of the full render whichever samples are rendered.
     pub fn pixel_shift(seed: u64, pixel: u64) -> f32 {
-        Sampler { rng: Pcg32::new(hash(seed, pixel, u64::MAX), 0xda3e_39cb_94b9_5bdb) }.uniform()
+        Sampler { rng: Pcg32::new(mix(PixelStreams::new(seed, pixel).key ^ u64::MAX), 0xda3e_39cb_94b9_5bdb) }
+            .uniform()
     }
 
     /// A uniform number in [0, 1).

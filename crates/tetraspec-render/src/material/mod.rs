@@ -59,7 +59,8 @@ impl std::fmt::Debug for Reflectance {
 
 impl Reflectance {
     /// The reflectance at the path's wavelengths at texture coordinates `uv`.
-    #[inline]
+    // Inlined into the integrators' loops: the constant spectrum's case is a few instructions.
+    #[inline(always)]
     pub fn sample(&self, uv: Vec2, wl: &Wavelengths) -> Sampled {
         match self {
             Reflectance::Spectrum(s) => s.sample(wl),
