@@ -516,20 +516,57 @@ struct Point {
 /// the hull of its colours (to the tolerance). `tolerance` is the largest colour error
 /// accepted, per component.
 pub fn solve(problem: &Problem, tolerance: f64) -> Option<Solution> {
+    let mut work = Workspace::default();
+    let end = solve_from(problem, tolerance, DVec3::ZERO, &mut work)?;
+    Some(Solution {
+        weights: std::mem::take(&mut work.exps),
+        residual: end.residual,
+        iterations: end.iterations,
+    })
+}
+
+/// The buffers of [`solve_from`], kept between solves so that a query allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    exps: Vec<f64>,
+    trial: Vec<f64>,
+}
+
+impl Workspace {
+    /// The weights of the last successful [`solve_from`], summing to 1.
+    pub fn weights(&self) -> &[f64] {
+        &self.exps
+    }
+}
+
+/// How a [`solve_from`] ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct End {
+    /// The multiplier `lambda` of the weights.
+    pub lambda: DVec3,
+    /// The colour error `sum w_i x_i - x` at the end.
+    pub residual: DVec3,
+    /// Newton steps taken.
+    pub iterations: usize,
+}
+
+/// [`solve`] from the multiplier `start` (any start converges: the dual is convex and every
+/// step is damped until it decreases it), with the weights left in `work`
+/// ([`Workspace::weights`]).
+pub fn solve_from(problem: &Problem, tolerance: f64, start: DVec3, work: &mut Workspace) -> Option<End> {
     let n = problem.len();
-    if n == 0 || problem.prior.iter().any(|p| p.is_nan() || *p <= 0.0) {
+    if n == 0 || !start.is_finite() || problem.prior.iter().any(|p| p.is_nan() || *p <= 0.0) {
         return None;
     }
-    let mut exps = Vec::with_capacity(n);
-    let mut trial = Vec::with_capacity(n);
-    let mut p = problem.evaluate(n, DVec3::ZERO, &mut exps);
+    let Workspace { exps, trial } = work;
+    let mut p = problem.evaluate(n, start, exps);
     // f never falls below log min pi while a minimiser exists.
     let floor = problem.prior.iter().copied().fold(f64::INFINITY, f64::min).ln();
     for iterations in 0..MAX_ITERATIONS {
         if p.g.abs().max_element() <= tolerance {
             let inv = 1.0 / p.z;
             exps.iter_mut().for_each(|w| *w *= inv);
-            return Some(Solution { weights: exps, residual: p.g, iterations });
+            return Some(End { lambda: p.lambda, residual: p.g, iterations });
         }
         if p.h.determinant().abs() <= 1e-300 {
             return None;
@@ -540,23 +577,23 @@ pub fn solve(problem: &Problem, tolerance: f64) -> Option<Solution> {
             return None;
         }
         if -slope < PURE_NEWTON {
-            p = problem.evaluate(n, p.lambda + step, &mut exps);
+            p = problem.evaluate(n, p.lambda + step, exps);
             continue;
         }
         let mut t = 1.0;
         let mut next = None;
         for _ in 0..MAX_HALVINGS {
             let lambda = p.lambda + t * step;
-            let (f, z) = problem.value(n, lambda, &mut trial);
+            let (f, z) = problem.value(n, lambda, trial);
             if f <= p.f + ARMIJO * t * slope {
-                next = Some(problem.derivatives(lambda, f, z, &trial));
+                next = Some(problem.derivatives(lambda, f, z, trial));
                 break;
             }
             t *= 0.5;
         }
         let q = next?;
         // The trial's weights become the point's; the old buffer is reused.
-        std::mem::swap(&mut exps, &mut trial);
+        std::mem::swap(exps, trial);
         p = q;
         if p.f < floor - 1e-9 * floor.abs().max(1.0) {
             return None;

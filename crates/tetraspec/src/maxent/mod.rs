@@ -403,9 +403,18 @@ fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64, nearest: &[f64], d2: 
         return bound.max(f64::MIN_POSITIVE);
     }
     let start = climb(nearest, k, 1.0 / bound);
-    // The distances contiguous, so that each iteration's sums vectorise.
+    // The distances contiguous, so that each iteration's sums vectorise, and only those that
+    // count: the climb only raises `u`, so a colour with `d2 u >= 1` at the start adds
+    // exactly 0 to every sum from there on.
     d2.clear();
-    d2.extend(found.iter().map(|e| e.1));
+    d2.resize(found.len(), 0.0);
+    let mut len = 0;
+    for e in found {
+        // Without branches: whether a colour is inside is as good as random.
+        d2[len] = e.1;
+        len += (e.1 * start < 1.0) as usize;
+    }
+    d2.truncate(len);
     1.0 / climb(d2, k, start)
 }
 
@@ -483,6 +492,7 @@ struct Scratch {
     found: Vec<(u32, f64)>,
     nearest: Vec<f64>,
     d2: Vec<f64>,
+    work: dual::Workspace,
 }
 
 impl Scratch {
@@ -491,14 +501,18 @@ impl Scratch {
         self.problem.clear();
     }
 
-    /// The blend of the candidates with `weights`.
-    fn blend(&self, weights: &[f64]) -> Vec<Contribution> {
-        self.ids
-            .iter()
-            .zip(weights)
-            .filter(|e| *e.1 > 0.0)
-            .map(|(&index, &weight)| Contribution { index, weight, corner: None })
-            .collect()
+    /// The blend of the candidates with the weights of the last solve.
+    fn blend(&self) -> Vec<Contribution> {
+        let weights = self.work.weights();
+        let mut blend = Vec::with_capacity(weights.iter().filter(|w| **w > 0.0).count());
+        blend.extend(
+            self.ids.iter().zip(weights).filter(|e| *e.1 > 0.0).map(|(&index, &weight)| Contribution {
+                index,
+                weight,
+                corner: None,
+            }),
+        );
+        blend
     }
 }
 
@@ -596,9 +610,8 @@ impl Maxent {
                         self.gather(s, q, x, factor, weight, search, scratch);
                     }
                 }
-                let solution = dual::solve(&scratch.problem, tolerance);
-                if let Some(sol) = solution {
-                    return Some((step, scratch.blend(&sol.weights)));
+                if dual::solve_from(&scratch.problem, tolerance, DVec3::ZERO, &mut scratch.work).is_some() {
+                    return Some((step, scratch.blend()));
                 }
             }
             None
