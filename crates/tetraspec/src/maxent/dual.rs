@@ -72,6 +72,33 @@ impl Problem {
         self.prior.push(prior);
     }
 
+    /// Appends the colours of `items`, (tag, offset, prior) as [`Problem::push`] takes them,
+    /// leaving out those whose prior is not positive (or NaN); `tags` gets the tag of each
+    /// colour kept, in the same order.
+    #[inline]
+    pub fn extend_positive<T: Copy + Default>(
+        &mut self,
+        tags: &mut Vec<T>,
+        items: impl ExactSizeIterator<Item = (T, DVec3, f64)>,
+    ) {
+        let (start, tag_start, n) = (self.len(), tags.len(), items.len());
+        for v in [&mut self.dx, &mut self.dy, &mut self.dz, &mut self.prior] {
+            v.resize(start + n, 0.0);
+        }
+        tags.resize(tag_start + n, T::default());
+        let (dx, dy, dz, prior) =
+            (&mut self.dx[start..], &mut self.dy[start..], &mut self.dz[start..], &mut self.prior[start..]);
+        let tail = &mut tags[tag_start..];
+        let mut len = 0;
+        for (tag, d, p) in items.take(n) {
+            // Every colour written, the length advanced past those kept: no branch to mispredict.
+            (tail[len], dx[len], dy[len], dz[len], prior[len]) = (tag, d.x, d.y, d.z, p);
+            len += (p > 0.0) as usize;
+        }
+        self.truncate(start + len);
+        tags.truncate(tag_start + len);
+    }
+
     /// Number of colours.
     pub fn len(&self) -> usize {
         self.prior.len()

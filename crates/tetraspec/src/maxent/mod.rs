@@ -351,6 +351,9 @@ impl Tier {
         d2: &mut Vec<f64>,
     ) {
         let c = self.c * factor;
+        if search == Search::Index && self.points.len() <= SCAN_AT_MOST {
+            return self.neighbours_in_one_pass(q, scale, c, out, nearest, d2);
+        }
         let (s2, known) = match scale {
             Scale::Kth => (self.kth2(q, self.k, search), 0.0),
             Scale::Smooth => {
@@ -390,6 +393,67 @@ impl Tier {
         }
     }
 }
+
+impl Tier {
+    /// [`Tier::neighbours`] of a tier small enough that most of its colours take part (the
+    /// surface tier: some 100 of its 127 around a colour of the hull): every distance once, in
+    /// one pass, instead of one traversal for the scale and another for the radius that reach
+    /// nearly every colour anyway. The same distances as the index's, so the same answers.
+    fn neighbours_in_one_pass(
+        &self,
+        q: DVec3,
+        scale: Scale,
+        c: f64,
+        out: &mut Vec<(u32, f64)>,
+        nearest: &mut Vec<f64>,
+        d2: &mut Vec<f64>,
+    ) {
+        out.clear();
+        out.extend(self.points.iter().enumerate().map(|(i, p)| (i as u32, q.distance_squared(*p))));
+        let smallest = |k: usize, nearest: &mut Vec<f64>| {
+            let k = k.clamp(1, out.len());
+            nearest.clear();
+            nearest.extend(out.iter().map(|e| e.1));
+            nearest.select_nth_unstable_by(k - 1, f64::total_cmp);
+            nearest.truncate(k);
+            nearest.sort_unstable_by(f64::total_cmp);
+        };
+        let s2 = match scale {
+            Scale::Kth => {
+                smallest(self.k, nearest);
+                nearest.last().copied().unwrap_or(0.0)
+            }
+            Scale::Smooth => {
+                // As in `neighbours`.
+                let spread = 2.2 * 2.2;
+                smallest(2 * self.k, nearest);
+                let bound = spread * nearest.last().copied().unwrap_or(0.0);
+                // Every colour nearer than the bound, at the front, the rest behind.
+                let mut inside = 0;
+                for i in 0..out.len() {
+                    if out[i].1 < bound {
+                        out.swap(inside, i);
+                        inside += 1;
+                    }
+                }
+                smooth_scale2(&out[..inside], self.k as f64, bound, nearest, d2)
+            }
+        };
+        let r2 = (c * c * s2).max(f64::MIN_POSITIVE);
+        let inv = 1.0 / r2;
+        let mut len = 0;
+        for i in 0..out.len() {
+            // Without branches, as in the index's leaves.
+            let e = out[i];
+            out[len] = (e.0, e.1 * inv);
+            len += (e.1 < r2) as usize;
+        }
+        out.truncate(len);
+    }
+}
+
+/// Tiers of at most this many colours are searched by [`Tier::neighbours_in_one_pass`].
+const SCAN_AT_MOST: usize = 256;
 
 /// The squared scale `s^2` with `sum_i (1 - d_i^2 / s^2)_+^3 = k` over the squared distances
 /// `found` (every colour nearer than `sqrt(bound)`, where the sum is at least `k`), of which
@@ -640,14 +704,12 @@ impl Maxent {
         c: &mut Scratch,
     ) {
         tier.neighbours(q, self.options.scale, factor, search, &mut c.found, &mut c.nearest, &mut c.d2);
-        c.ids.reserve(c.found.len());
-        for &(pos, t2) in &c.found {
-            let prior = weight * self.options.kernel.eval2(t2);
-            if prior > 0.0 {
-                c.ids.push(tier.ids[pos as usize] as usize);
-                c.problem.push(tier.xyz[pos as usize] - x, prior);
-            }
-        }
+        let kernel = self.options.kernel;
+        let items = c.found.iter().map(|&(pos, t2)| {
+            let pos = pos as usize;
+            (tier.ids[pos] as usize, tier.xyz[pos] - x, weight * kernel.eval2(t2))
+        });
+        c.problem.extend_positive(&mut c.ids, items);
     }
 
     fn answer(&self, xyz: Xyz, step: Step, blend: Vec<Contribution>) -> Answer {
