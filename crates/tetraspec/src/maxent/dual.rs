@@ -34,7 +34,8 @@
 //! derivatives are taken), with the exponentials shifted by the largest `lambda . d_i` (so
 //! that none overflows) and evaluated by [`exp`]'s polynomial (which the compiler vectorises,
 //! and which is written out in AVX2 vectors where the CPU has them), accurate to a few units
-//! in the last place. The weights the solver returns are the ones its
+//! in the last place. The full steps at the end are tiny: there each weight is multiplied by
+//! `exp(step . d_i)` from a short Taylor polynomial instead. The weights the solver returns are the ones its
 //! colour error was measured with, so the blend's colour is exact whatever the exponential's
 //! last bits.
 
@@ -122,6 +123,49 @@ impl Problem {
     fn evaluate(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
         let (f, z) = self.value(n, lambda, exps);
         self.derivatives(lambda, f, z, exps)
+    }
+
+    /// The point `step` away from `p`, whose unnormalised weights are `exps`, where every
+    /// `|step . d_i|` is at most [`SMALL_STEP`]: each weight times `exp(step . d_i)` by its
+    /// Taylor polynomial ([`tilt`]), in place, a third of the arithmetic of the exponentials
+    /// afresh. The weights keep `p`'s shift, which the step moves by at most `SMALL_STEP`.
+    fn step_small(&self, p: &Point, step: DVec3, exps: &mut [f64]) -> Point {
+        let lambda = p.lambda + step;
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2_fma() {
+            // SAFETY: the CPU has the features the function is compiled for.
+            let z = unsafe { self.tilt_avx2(step, exps) };
+            let f = p.f + (z / p.z).ln();
+            // SAFETY: as above.
+            return unsafe { self.derivatives_avx2(lambda, f, z, exps) };
+        }
+        let z = self.tilt_with::<false>(step, exps);
+        let f = p.f + (z / p.z).ln();
+        self.derivatives_with::<false>(lambda, f, z, exps)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn tilt_avx2(&self, step: DVec3, exps: &mut [f64]) -> f64 {
+        self.tilt_with::<true>(step, exps)
+    }
+
+    /// `e_i <- e_i exp(step . d_i)` for `|step . d_i| <= SMALL_STEP`, and the new sum.
+    #[inline(always)]
+    fn tilt_with<const FMA: bool>(&self, step: DVec3, exps: &mut [f64]) -> f64 {
+        let n = exps.len();
+        let (dx, dy, dz) = (&self.dx[..n], &self.dy[..n], &self.dz[..n]);
+        for i in 0..n {
+            let a = madd::<FMA>(step.x, dx[i], madd::<FMA>(step.y, dy[i], step.z * dz[i]));
+            exps[i] *= tilt::<FMA>(a);
+        }
+        sum1(exps)
+    }
+
+    /// The largest `|d_i|` on each axis, which bounds `|step . d_i|` for [`Problem::step_small`].
+    fn reach(&self) -> DVec3 {
+        let top = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        DVec3::new(top(&self.dx), top(&self.dy), top(&self.dz))
     }
 
     /// The dual `f` of the first `n` colours at `lambda` and its normaliser `Z` (shifted by
@@ -437,6 +481,18 @@ pub fn exp(x: f64) -> f64 {
     v[0]
 }
 
+/// The largest `|step . d_i|` for which [`Problem::step_small`] is used.
+const SMALL_STEP: f64 = 1e-3;
+
+/// `exp(a)` for `|a| <= SMALL_STEP` by its Taylor polynomial to degree 5: the remainder,
+/// `a^6 / 720`, is below 2e-21, far under the last bit.
+#[inline(always)]
+fn tilt<const FMA: bool>(a: f64) -> f64 {
+    let c = TAYLOR;
+    let p = madd::<FMA>(madd::<FMA>(madd::<FMA>(c[5], a, c[4]), a, c[3]), a, c[2]);
+    madd::<FMA>(madd::<FMA>(p, a, c[1]), a, c[0])
+}
+
 /// Values [`exp_lanes`] computes at once: enough independent chains to hide the latency of
 /// the polynomial's dependent steps.
 const LANES: usize = 8;
@@ -589,6 +645,7 @@ pub fn solve_from(problem: &Problem, tolerance: f64, start: DVec3, work: &mut Wo
     let mut p = problem.evaluate(n, start, exps);
     // f never falls below log min pi while a minimiser exists.
     let floor = problem.prior.iter().copied().fold(f64::INFINITY, f64::min).ln();
+    let mut reach = None;
     for iterations in 0..MAX_ITERATIONS {
         if p.g.abs().max_element() <= tolerance {
             let inv = 1.0 / p.z;
@@ -604,7 +661,13 @@ pub fn solve_from(problem: &Problem, tolerance: f64, start: DVec3, work: &mut Wo
             return None;
         }
         if -slope < PURE_NEWTON {
-            p = problem.evaluate(n, p.lambda + step, exps);
+            // Near the end the steps are tiny: the weights are tilted, not computed afresh.
+            let reach = *reach.get_or_insert_with(|| problem.reach());
+            p = if step.abs().dot(reach) <= SMALL_STEP {
+                problem.step_small(&p, step, exps)
+            } else {
+                problem.evaluate(n, p.lambda + step, exps)
+            };
             continue;
         }
         let mut t = 1.0;
@@ -701,6 +764,28 @@ mod tests {
                 (p.derivatives_with::<false>(lambda, f1, z1, &e1), p.derivatives(lambda, f2, z2, &e2));
             assert!((a.g - b.g).abs().max_element() < 1e-13, "{n}: {} vs {}", a.g, b.g);
             assert!(a.h.abs_diff_eq(b.h, 1e-13), "{n}: {} vs {}", a.h, b.h);
+        }
+    }
+
+    #[test]
+    fn a_small_step_tilts_the_weights_as_computing_them_afresh_would() {
+        let mut rng = crate::random::SplitMix64::new(5);
+        for n in [1, 7, 40] {
+            let mut p = Problem::default();
+            for _ in 0..n {
+                let d = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) - 0.5;
+                p.push(d, 0.1 + rng.next_f64());
+            }
+            let lambda = DVec3::new(3.0, -20.0, 7.5);
+            let mut e = Vec::new();
+            let start = p.evaluate(n, lambda, &mut e);
+            let step = DVec3::new(1e-3, -5e-4, 2e-4);
+            assert!(step.abs().dot(p.reach()) <= SMALL_STEP);
+            let tilted = p.step_small(&start, step, &mut e);
+            let fresh = p.evaluate(n, lambda + step, &mut Vec::new());
+            assert!((tilted.f - fresh.f).abs() < 1e-14, "{n}: {} vs {}", tilted.f, fresh.f);
+            assert!((tilted.g - fresh.g).abs().max_element() < 1e-14, "{n}: {} vs {}", tilted.g, fresh.g);
+            assert!(tilted.h.abs_diff_eq(fresh.h, 1e-14), "{n}");
         }
     }
 

@@ -381,16 +381,11 @@ impl Tier {
         };
         // A query on top of k coincident colours still gets a radius that holds them.
         let r2 = (c * c * s2).max(f64::MIN_POSITIVE);
-        if r2 <= known {
-            // Every colour within r is already in hand.
-            out.retain(|e| e.1 < r2);
-        } else {
+        if r2 > known {
             self.within(q, r2, search, out);
         }
-        let inv = 1.0 / r2;
-        for e in out.iter_mut() {
-            e.1 *= inv;
-        }
+        // Every colour within r is in hand: those kept, scaled to `t^2`.
+        keep_within(out, r2);
     }
 }
 
@@ -439,17 +434,22 @@ impl Tier {
                 smooth_scale2(&out[..inside], self.k as f64, bound, nearest, d2)
             }
         };
-        let r2 = (c * c * s2).max(f64::MIN_POSITIVE);
-        let inv = 1.0 / r2;
-        let mut len = 0;
-        for i in 0..out.len() {
-            // Without branches, as in the index's leaves.
-            let e = out[i];
-            out[len] = (e.0, e.1 * inv);
-            len += (e.1 < r2) as usize;
-        }
-        out.truncate(len);
+        keep_within(out, (c * c * s2).max(f64::MIN_POSITIVE));
     }
+}
+
+/// Keeps the colours of `found` nearer than `sqrt(r2)`, their squared distances divided by
+/// `r2`. Without branches, as in the index's leaves: whether a colour near the radius is
+/// inside is as good as random to a branch predictor.
+fn keep_within(found: &mut Vec<(u32, f64)>, r2: f64) {
+    let inv = 1.0 / r2;
+    let mut len = 0;
+    for i in 0..found.len() {
+        let e = found[i];
+        found[len] = (e.0, e.1 * inv);
+        len += (e.1 < r2) as usize;
+    }
+    found.truncate(len);
 }
 
 /// Tiers of at most this many colours are searched by [`Tier::neighbours_in_one_pass`].
