@@ -331,15 +331,21 @@ fn tail_mask(left: usize) -> std::arch::x86_64::__m256i {
     _mm256_cmpgt_epi64(_mm256_set1_epi64x(left), _mm256_set_epi64x(3, 2, 1, 0))
 }
 
-/// The four values of `a` from `i`, those whose `mask` lane is clear read as 0.
+/// The four values of `a` from `i`, those whose `mask` lane is clear read as 0. A whole
+/// vector within `a` is read by a plain load, which is cheaper than a masked one.
 ///
 /// # Safety
 /// Every lane of `mask` that is set must be within `a`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn load(a: &[f64], i: usize, mask: std::arch::x86_64::__m256i) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    if i + 4 <= a.len() {
+        // SAFETY: four values within `a`.
+        return unsafe { _mm256_loadu_pd(a.as_ptr().add(i)) };
+    }
     // SAFETY: the caller's promise; masked-off lanes are not read.
-    unsafe { std::arch::x86_64::_mm256_maskload_pd(a.as_ptr().wrapping_add(i), mask) }
+    unsafe { _mm256_maskload_pd(a.as_ptr().wrapping_add(i), mask) }
 }
 
 /// The sum of the four lanes.

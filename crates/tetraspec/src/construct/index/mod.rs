@@ -398,9 +398,18 @@ impl OctantIndex {
                 self.scan_leaf(leaf, p, limit, out);
                 for &(_, d2) in &out[from..] {
                     if top.len() < k || d2 < top[k - 1] {
-                        let at = top.partition_point(|&e| e <= d2);
-                        top.insert(at, d2);
-                        top.truncate(k);
+                        // Insertion into the short sorted list in place, without the calls of
+                        // `Vec::insert` (after ties, as a `partition_point` on `<=` would).
+                        if top.len() == k {
+                            top.pop();
+                        }
+                        top.push(d2);
+                        let mut at = top.len() - 1;
+                        while at > 0 && top[at - 1] > d2 {
+                            top[at] = top[at - 1];
+                            at -= 1;
+                        }
+                        top[at] = d2;
                     }
                 }
                 if top.len() == k {
