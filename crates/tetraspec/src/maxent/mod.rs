@@ -405,13 +405,26 @@ impl Tier {
     ) {
         out.clear();
         out.extend(self.points.iter().enumerate().map(|(i, p)| (i as u32, q.distance_squared(*p))));
+        // The k smallest, ascending, by insertion: few of the distances after the first k
+        // enter the list.
         let smallest = |k: usize, nearest: &mut Vec<f64>| {
             let k = k.clamp(1, out.len());
             nearest.clear();
-            nearest.extend(out.iter().map(|e| e.1));
-            nearest.select_nth_unstable_by(k - 1, f64::total_cmp);
-            nearest.truncate(k);
-            nearest.sort_unstable_by(f64::total_cmp);
+            for &(_, d2) in out.iter() {
+                if nearest.len() == k {
+                    if d2 >= nearest[k - 1] {
+                        continue;
+                    }
+                    nearest.pop();
+                }
+                nearest.push(d2);
+                let mut at = nearest.len() - 1;
+                while at > 0 && nearest[at - 1] > d2 {
+                    nearest[at] = nearest[at - 1];
+                    at -= 1;
+                }
+                nearest[at] = d2;
+            }
         };
         let s2 = match scale {
             Scale::Kth => {
@@ -423,15 +436,10 @@ impl Tier {
                 let spread = 2.2 * 2.2;
                 smallest(2 * self.k, nearest);
                 let bound = spread * nearest.last().copied().unwrap_or(0.0);
-                // Every colour nearer than the bound, at the front, the rest behind.
-                let mut inside = 0;
-                for i in 0..out.len() {
-                    if out[i].1 < bound {
-                        out.swap(inside, i);
-                        inside += 1;
-                    }
-                }
-                smooth_scale2(&out[..inside], self.k as f64, bound, nearest, d2)
+                // Every colour, not only those nearer than the bound: the scale's sums leave
+                // out those beyond its start, which lies within the bound, and the bound
+                // holds the 2k nearest, more than k, so that the outcome is the same.
+                smooth_scale2(out, self.k as f64, bound, nearest, d2)
             }
         };
         keep_within(out, (c * c * s2).max(f64::MIN_POSITIVE));
