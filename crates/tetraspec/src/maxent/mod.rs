@@ -487,23 +487,51 @@ fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64, nearest: &[f64], d2: 
         len += (e.1 * start < 1.0) as usize;
     }
     d2.truncate(len);
-    1.0 / climb(d2, k, start)
+    // The first steps raise u the most: after each, the colours they pass are left out too,
+    // where there are enough for that pass to pay.
+    let mut u = start;
+    for _ in 0..if d2.len() > 96 { 2 } else { 0 } {
+        let (next, done) = climb_by(d2, k, u, 1);
+        if done {
+            return 1.0 / next;
+        }
+        u = next;
+        keep_below(d2, u);
+    }
+    1.0 / climb(d2, k, u)
+}
+
+/// Keeps the squared distances `d2` with `d2 u < 1`, those that add to the count at `u` and
+/// beyond. Without branches: whether a colour is inside is as good as random.
+fn keep_below(d2: &mut Vec<f64>, u: f64) {
+    let mut len = 0;
+    for i in 0..d2.len() {
+        let d = d2[i];
+        d2[len] = d;
+        len += (d * u < 1.0) as usize;
+    }
+    d2.truncate(len);
 }
 
 /// Newton's method for the `u` with `sum_i (1 - d2_i u)_+^3 = k`, from `u` (below it).
-fn climb(d2: &[f64], k: f64, mut u: f64) -> f64 {
-    for _ in 0..60 {
+fn climb(d2: &[f64], k: f64, u: f64) -> f64 {
+    climb_by(d2, k, u, 60).0
+}
+
+/// [`climb`] of at most `steps` steps, and whether it stopped before.
+fn climb_by(d2: &[f64], k: f64, mut u: f64, steps: usize) -> (f64, bool) {
+    for _ in 0..steps {
         let (f, df) = count_and_slope(d2, u);
         if df.is_nan() || df >= 0.0 {
-            break;
+            return (u, true);
         }
         let step = (f - k) / df;
         u -= step;
         if step.abs() <= 1e-15 * u {
-            break;
+            return (u, true);
         }
     }
-    u
+    (u, false)
 }
 
 /// `sum_i t_i^3` and its derivative in `u`, `-3 sum_i d2_i t_i^2`, with `t_i = (1 - d2_i u)_+`.
