@@ -121,7 +121,7 @@ impl Problem {
     /// The dual of the first `n` colours and its derivatives at `lambda`; the unnormalised
     /// weights go to `exps`.
     fn evaluate(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
-        let (f, z) = self.value(n, lambda, exps);
+        let (f, z) = self.value(n, lambda, f64::INFINITY, exps).expect("no ceiling");
         self.derivatives(lambda, f, z, exps)
     }
 
@@ -172,13 +172,18 @@ impl Problem {
     /// the largest exponent); the unnormalised weights go to `exps`. With AVX2 and FMA,
     /// detected at run time, four lanes and fused multiply-adds; the SSE2 baseline otherwise
     /// (the last bits of the results may differ between the two).
-    fn value(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> (f64, f64) {
+    ///
+    /// A line-search trial is rejected when `f` is above `ceiling`: where the sum of the
+    /// exponentials is seen to be past it before the end, the pass stops and says `None`
+    /// (a trial that fails, fails by far, and one exponential can settle it).
+    fn value(&self, n: usize, lambda: DVec3, ceiling: f64, exps: &mut Vec<f64>) -> Option<(f64, f64)> {
         #[cfg(target_arch = "x86_64")]
         if has_avx2_fma() {
             // SAFETY: the CPU has the features the function is compiled for.
-            return unsafe { self.value_avx2(n, lambda, exps) };
+            return unsafe { self.value_avx2(n, lambda, ceiling, exps) };
         }
-        self.value_with::<false>(n, lambda, exps)
+        let _ = ceiling;
+        Some(self.value_with::<false>(n, lambda, exps))
     }
 
     /// The point at `lambda` from its value `f`, normaliser `z` and unnormalised weights
@@ -198,7 +203,13 @@ impl Problem {
     /// lane by lane, summed in another order).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn value_avx2(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> (f64, f64) {
+    unsafe fn value_avx2(
+        &self,
+        n: usize,
+        lambda: DVec3,
+        ceiling: f64,
+        exps: &mut Vec<f64>,
+    ) -> Option<(f64, f64)> {
         use std::arch::x86_64::*;
         let (dx, dy, dz, prior) = (&self.dx[..n], &self.dy[..n], &self.dz[..n], &self.prior[..n]);
         // Whole vectors, the last one padded: its lanes beyond `n` get the exponent -inf,
@@ -221,6 +232,9 @@ impl Problem {
         }
         let m = hmax(top);
         let shift = _mm256_set1_pd(m);
+        // A lane's partial sum above this puts f above the ceiling, with a margin far over
+        // the rounding of the sums, exp and ln (so no trial is rejected that would pass).
+        let past = _mm256_set1_pd((ceiling - m).exp() * (1.0 + 1e-9));
         let mut z = _mm256_setzero_pd();
         for i in (0..padded).step_by(4) {
             let mask = tail_mask(n - i);
@@ -231,10 +245,13 @@ impl Problem {
                 z = _mm256_add_pd(z, e);
                 _mm256_storeu_pd(at, e);
             }
+            if i % 32 == 28 && _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(z, past)) != 0 {
+                return None;
+            }
         }
         exps.truncate(n);
         let z = hsum(z);
-        (m + z.ln(), z)
+        Some((m + z.ln(), z))
     }
 
     /// [`Problem::derivatives_with`] in AVX2 vectors, all nine moments in one pass.
@@ -680,8 +697,10 @@ pub fn solve_from(problem: &Problem, tolerance: f64, start: DVec3, work: &mut Wo
         let mut next = None;
         for _ in 0..MAX_HALVINGS {
             let lambda = p.lambda + t * step;
-            let (f, z) = problem.value(n, lambda, trial);
-            if f <= p.f + ARMIJO * t * slope {
+            let ceiling = p.f + ARMIJO * t * slope;
+            if let Some((f, z)) = problem.value(n, lambda, ceiling, trial)
+                && f <= ceiling
+            {
                 next = Some(problem.derivatives(lambda, f, z, trial));
                 break;
             }
@@ -759,7 +778,7 @@ mod tests {
             let lambda = DVec3::new(3.0, -20.0, 7.5);
             let (mut e1, mut e2) = (Vec::new(), Vec::new());
             let (f1, z1) = p.value_with::<false>(n, lambda, &mut e1);
-            let (f2, z2) = p.value(n, lambda, &mut e2);
+            let (f2, z2) = p.value(n, lambda, f64::INFINITY, &mut e2).unwrap();
             assert_eq!(e1.len(), n);
             assert_eq!(e2.len(), n);
             assert!((f1 - f2).abs() < 1e-13 && (z1 / z2 - 1.0).abs() < 1e-13, "{n}: {f1} {f2}");
