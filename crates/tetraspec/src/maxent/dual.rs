@@ -125,6 +125,15 @@ impl Problem {
         self.derivatives(lambda, f, z, exps)
     }
 
+    /// [`Problem::evaluate`] at `lambda = 0`, where every exponent is 0 and the weights are
+    /// the priors themselves: no exponential to compute.
+    fn evaluate_at_zero(&self, exps: &mut Vec<f64>) -> Point {
+        exps.clear();
+        exps.extend_from_slice(&self.prior);
+        let z = sum1(exps);
+        self.derivatives(DVec3::ZERO, z.ln(), z, exps)
+    }
+
     /// The point `step` away from `p`, whose unnormalised weights are `exps`, where every
     /// `|step . d_i|` is at most [`SMALL_STEP`]: each weight times `exp(step . d_i)` by its
     /// Taylor polynomial ([`tilt`]), in place, a third of the arithmetic of the exponentials
@@ -665,7 +674,8 @@ pub fn solve_from(problem: &Problem, tolerance: f64, start: DVec3, work: &mut Wo
         return None;
     }
     let Workspace { exps, trial } = work;
-    let mut p = problem.evaluate(n, start, exps);
+    let mut p =
+        if start == DVec3::ZERO { problem.evaluate_at_zero(exps) } else { problem.evaluate(n, start, exps) };
     // f never falls below log min pi while a minimiser exists.
     let floor = problem.prior.iter().copied().fold(f64::INFINITY, f64::min).ln();
     let mut reach = None;
