@@ -173,8 +173,7 @@ impl Problem {
 
     /// The largest `|d_i|` on each axis, which bounds `|step . d_i|` for [`Problem::step_small`].
     fn reach(&self) -> DVec3 {
-        let top = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        DVec3::new(top(&self.dx), top(&self.dy), top(&self.dz))
+        DVec3::new(max_abs(&self.dx), max_abs(&self.dy), max_abs(&self.dz))
     }
 
     /// The dual `f` of the first `n` colours at `lambda` and its normaliser `Z` (shifted by
@@ -446,6 +445,21 @@ fn max(a: &[f64]) -> f64 {
         }
     }
     chunks.remainder().iter().chain(&top).copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The largest `|a_i|` (0 for none; the offsets are never NaN), in [`LANES`] interleaved
+/// lanes that vectorise, where a fold over `f64::max` would not.
+#[inline(always)]
+fn max_abs(a: &[f64]) -> f64 {
+    let mut top = [0.0f64; LANES];
+    let mut chunks = a.chunks_exact(LANES);
+    for c in &mut chunks {
+        for k in 0..LANES {
+            let v = c[k].abs();
+            top[k] = if v > top[k] { v } else { top[k] };
+        }
+    }
+    chunks.remainder().iter().map(|v| v.abs()).chain(top).fold(0.0, f64::max)
 }
 
 /// `sum_i a_i`, in [`LANES`] interleaved partial sums.
