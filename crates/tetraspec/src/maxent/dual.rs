@@ -462,6 +462,25 @@ fn max_abs(a: &[f64]) -> f64 {
     chunks.remainder().iter().map(|v| v.abs()).chain(top).fold(0.0, f64::max)
 }
 
+/// The smallest of `a` (infinity for none), or NaN if one is NaN, in [`LANES`] interleaved
+/// lanes that vectorise.
+#[inline(always)]
+fn min_or_nan(a: &[f64]) -> f64 {
+    let (mut low, mut nan) = ([f64::INFINITY; LANES], [false; LANES]);
+    let mut chunks = a.chunks_exact(LANES);
+    for c in &mut chunks {
+        for k in 0..LANES {
+            low[k] = if c[k] < low[k] { c[k] } else { low[k] };
+            nan[k] |= c[k].is_nan();
+        }
+    }
+    let rest = chunks.remainder();
+    if nan.iter().any(|b| *b) || rest.iter().any(|v| v.is_nan()) {
+        return f64::NAN;
+    }
+    rest.iter().chain(&low).copied().fold(f64::INFINITY, f64::min)
+}
+
 /// `sum_i a_i`, in [`LANES`] interleaved partial sums.
 #[inline(always)]
 fn sum1(a: &[f64]) -> f64 {
@@ -684,14 +703,16 @@ pub struct End {
 /// ([`Workspace::weights`]).
 pub fn solve_from(problem: &Problem, tolerance: f64, start: DVec3, work: &mut Workspace) -> Option<End> {
     let n = problem.len();
-    if n == 0 || !start.is_finite() || problem.prior.iter().any(|p| p.is_nan() || *p <= 0.0) {
+    // The smallest prior, NaN if any is NaN: every prior must be positive.
+    let least = min_or_nan(&problem.prior);
+    if n == 0 || !start.is_finite() || least.is_nan() || least <= 0.0 {
         return None;
     }
     let Workspace { exps, trial } = work;
     let mut p =
         if start == DVec3::ZERO { problem.evaluate_at_zero(exps) } else { problem.evaluate(n, start, exps) };
     // f never falls below log min pi while a minimiser exists.
-    let floor = problem.prior.iter().copied().fold(f64::INFINITY, f64::min).ln();
+    let floor = least.ln();
     let mut reach = None;
     for iterations in 0..MAX_ITERATIONS {
         if p.g.abs().max_element() <= tolerance {
