@@ -34,7 +34,8 @@
 //! derivatives are taken), with the exponentials shifted by the largest `lambda . d_i` (so
 //! that none overflows) and evaluated by [`exp`]'s polynomial (which the compiler vectorises,
 //! and which is written out in AVX2 vectors where the CPU has them), accurate to a few units
-//! in the last place. The weights the solver returns are the ones its
+//! in the last place. The full steps at the end are tiny: there each weight is multiplied by
+//! `exp(step . d_i)` from a short Taylor polynomial instead. The weights the solver returns are the ones its
 //! colour error was measured with, so the blend's colour is exact whatever the exponential's
 //! last bits.
 
@@ -72,6 +73,33 @@ impl Problem {
         self.prior.push(prior);
     }
 
+    /// Appends the colours of `items`, (tag, offset, prior) as [`Problem::push`] takes them,
+    /// leaving out those whose prior is not positive (or NaN); `tags` gets the tag of each
+    /// colour kept, in the same order.
+    #[inline]
+    pub fn extend_positive<T: Copy + Default>(
+        &mut self,
+        tags: &mut Vec<T>,
+        items: impl ExactSizeIterator<Item = (T, DVec3, f64)>,
+    ) {
+        let (start, tag_start, n) = (self.len(), tags.len(), items.len());
+        for v in [&mut self.dx, &mut self.dy, &mut self.dz, &mut self.prior] {
+            v.resize(start + n, 0.0);
+        }
+        tags.resize(tag_start + n, T::default());
+        let (dx, dy, dz, prior) =
+            (&mut self.dx[start..], &mut self.dy[start..], &mut self.dz[start..], &mut self.prior[start..]);
+        let tail = &mut tags[tag_start..];
+        let mut len = 0;
+        for (tag, d, p) in items.take(n) {
+            // Every colour written, the length advanced past those kept: no branch to mispredict.
+            (tail[len], dx[len], dy[len], dz[len], prior[len]) = (tag, d.x, d.y, d.z, p);
+            len += (p > 0.0) as usize;
+        }
+        self.truncate(start + len);
+        tags.truncate(tag_start + len);
+    }
+
     /// Number of colours.
     pub fn len(&self) -> usize {
         self.prior.len()
@@ -93,21 +121,77 @@ impl Problem {
     /// The dual of the first `n` colours and its derivatives at `lambda`; the unnormalised
     /// weights go to `exps`.
     fn evaluate(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> Point {
-        let (f, z) = self.value(n, lambda, exps);
+        let (f, z) = self.value(n, lambda, f64::INFINITY, exps).expect("no ceiling");
         self.derivatives(lambda, f, z, exps)
+    }
+
+    /// [`Problem::evaluate`] at `lambda = 0`, where every exponent is 0 and the weights are
+    /// the priors themselves: no exponential to compute.
+    fn evaluate_at_zero(&self, exps: &mut Vec<f64>) -> Point {
+        exps.clear();
+        exps.extend_from_slice(&self.prior);
+        let z = sum1(exps);
+        self.derivatives(DVec3::ZERO, z.ln(), z, exps)
+    }
+
+    /// The point `step` away from `p`, whose unnormalised weights are `exps`, where every
+    /// `|step . d_i|` is at most [`SMALL_STEP`]: each weight times `exp(step . d_i)` by its
+    /// Taylor polynomial ([`tilt`]), in place, a third of the arithmetic of the exponentials
+    /// afresh. The weights keep `p`'s shift, which the step moves by at most `SMALL_STEP`.
+    fn step_small(&self, p: &Point, step: DVec3, exps: &mut [f64]) -> Point {
+        let lambda = p.lambda + step;
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2_fma() {
+            // SAFETY: the CPU has the features the function is compiled for.
+            let z = unsafe { self.tilt_avx2(step, exps) };
+            let f = p.f + (z / p.z).ln();
+            // SAFETY: as above.
+            return unsafe { self.derivatives_avx2(lambda, f, z, exps) };
+        }
+        let z = self.tilt_with::<false>(step, exps);
+        let f = p.f + (z / p.z).ln();
+        self.derivatives_with::<false>(lambda, f, z, exps)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn tilt_avx2(&self, step: DVec3, exps: &mut [f64]) -> f64 {
+        self.tilt_with::<true>(step, exps)
+    }
+
+    /// `e_i <- e_i exp(step . d_i)` for `|step . d_i| <= SMALL_STEP`, and the new sum.
+    #[inline(always)]
+    fn tilt_with<const FMA: bool>(&self, step: DVec3, exps: &mut [f64]) -> f64 {
+        let n = exps.len();
+        let (dx, dy, dz) = (&self.dx[..n], &self.dy[..n], &self.dz[..n]);
+        for i in 0..n {
+            let a = madd::<FMA>(step.x, dx[i], madd::<FMA>(step.y, dy[i], step.z * dz[i]));
+            exps[i] *= tilt::<FMA>(a);
+        }
+        sum1(exps)
+    }
+
+    /// The largest `|d_i|` on each axis, which bounds `|step . d_i|` for [`Problem::step_small`].
+    fn reach(&self) -> DVec3 {
+        DVec3::new(max_abs(&self.dx), max_abs(&self.dy), max_abs(&self.dz))
     }
 
     /// The dual `f` of the first `n` colours at `lambda` and its normaliser `Z` (shifted by
     /// the largest exponent); the unnormalised weights go to `exps`. With AVX2 and FMA,
     /// detected at run time, four lanes and fused multiply-adds; the SSE2 baseline otherwise
     /// (the last bits of the results may differ between the two).
-    fn value(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> (f64, f64) {
+    ///
+    /// A line-search trial is rejected when `f` is above `ceiling`: where the sum of the
+    /// exponentials is seen to be past it before the end, the pass stops and says `None`
+    /// (a trial that fails, fails by far, and one exponential can settle it).
+    fn value(&self, n: usize, lambda: DVec3, ceiling: f64, exps: &mut Vec<f64>) -> Option<(f64, f64)> {
         #[cfg(target_arch = "x86_64")]
         if has_avx2_fma() {
             // SAFETY: the CPU has the features the function is compiled for.
-            return unsafe { self.value_avx2(n, lambda, exps) };
+            return unsafe { self.value_avx2(n, lambda, ceiling, exps) };
         }
-        self.value_with::<false>(n, lambda, exps)
+        let _ = ceiling;
+        Some(self.value_with::<false>(n, lambda, exps))
     }
 
     /// The point at `lambda` from its value `f`, normaliser `z` and unnormalised weights
@@ -127,7 +211,13 @@ impl Problem {
     /// lane by lane, summed in another order).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn value_avx2(&self, n: usize, lambda: DVec3, exps: &mut Vec<f64>) -> (f64, f64) {
+    unsafe fn value_avx2(
+        &self,
+        n: usize,
+        lambda: DVec3,
+        ceiling: f64,
+        exps: &mut Vec<f64>,
+    ) -> Option<(f64, f64)> {
         use std::arch::x86_64::*;
         let (dx, dy, dz, prior) = (&self.dx[..n], &self.dy[..n], &self.dz[..n], &self.prior[..n]);
         // Whole vectors, the last one padded: its lanes beyond `n` get the exponent -inf,
@@ -150,6 +240,9 @@ impl Problem {
         }
         let m = hmax(top);
         let shift = _mm256_set1_pd(m);
+        // A lane's partial sum above this puts f above the ceiling, with a margin far over
+        // the rounding of the sums, exp and ln (so no trial is rejected that would pass).
+        let past = _mm256_set1_pd((ceiling - m).exp() * (1.0 + 1e-9));
         let mut z = _mm256_setzero_pd();
         for i in (0..padded).step_by(4) {
             let mask = tail_mask(n - i);
@@ -160,10 +253,13 @@ impl Problem {
                 z = _mm256_add_pd(z, e);
                 _mm256_storeu_pd(at, e);
             }
+            if i % 32 == 28 && _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(z, past)) != 0 {
+                return None;
+            }
         }
         exps.truncate(n);
         let z = hsum(z);
-        (m + z.ln(), z)
+        Some((m + z.ln(), z))
     }
 
     /// [`Problem::derivatives_with`] in AVX2 vectors, all nine moments in one pass.
@@ -260,15 +356,21 @@ fn tail_mask(left: usize) -> std::arch::x86_64::__m256i {
     _mm256_cmpgt_epi64(_mm256_set1_epi64x(left), _mm256_set_epi64x(3, 2, 1, 0))
 }
 
-/// The four values of `a` from `i`, those whose `mask` lane is clear read as 0.
+/// The four values of `a` from `i`, those whose `mask` lane is clear read as 0. A whole
+/// vector within `a` is read by a plain load, which is cheaper than a masked one.
 ///
 /// # Safety
 /// Every lane of `mask` that is set must be within `a`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn load(a: &[f64], i: usize, mask: std::arch::x86_64::__m256i) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    if i + 4 <= a.len() {
+        // SAFETY: four values within `a`.
+        return unsafe { _mm256_loadu_pd(a.as_ptr().add(i)) };
+    }
     // SAFETY: the caller's promise; masked-off lanes are not read.
-    unsafe { std::arch::x86_64::_mm256_maskload_pd(a.as_ptr().wrapping_add(i), mask) }
+    unsafe { _mm256_maskload_pd(a.as_ptr().wrapping_add(i), mask) }
 }
 
 /// The sum of the four lanes.
@@ -345,6 +447,40 @@ fn max(a: &[f64]) -> f64 {
     chunks.remainder().iter().chain(&top).copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// The largest `|a_i|` (0 for none; the offsets are never NaN), in [`LANES`] interleaved
+/// lanes that vectorise, where a fold over `f64::max` would not.
+#[inline(always)]
+fn max_abs(a: &[f64]) -> f64 {
+    let mut top = [0.0f64; LANES];
+    let mut chunks = a.chunks_exact(LANES);
+    for c in &mut chunks {
+        for k in 0..LANES {
+            let v = c[k].abs();
+            top[k] = if v > top[k] { v } else { top[k] };
+        }
+    }
+    chunks.remainder().iter().map(|v| v.abs()).chain(top).fold(0.0, f64::max)
+}
+
+/// The smallest of `a` (infinity for none), or NaN if one is NaN, in [`LANES`] interleaved
+/// lanes that vectorise.
+#[inline(always)]
+fn min_or_nan(a: &[f64]) -> f64 {
+    let (mut low, mut nan) = ([f64::INFINITY; LANES], [false; LANES]);
+    let mut chunks = a.chunks_exact(LANES);
+    for c in &mut chunks {
+        for k in 0..LANES {
+            low[k] = if c[k] < low[k] { c[k] } else { low[k] };
+            nan[k] |= c[k].is_nan();
+        }
+    }
+    let rest = chunks.remainder();
+    if nan.iter().any(|b| *b) || rest.iter().any(|v| v.is_nan()) {
+        return f64::NAN;
+    }
+    rest.iter().chain(&low).copied().fold(f64::INFINITY, f64::min)
+}
+
 /// `sum_i a_i`, in [`LANES`] interleaved partial sums.
 #[inline(always)]
 fn sum1(a: &[f64]) -> f64 {
@@ -408,6 +544,18 @@ pub fn exp(x: f64) -> f64 {
     let mut v = [x; LANES];
     exp_lanes::<false>(&mut v);
     v[0]
+}
+
+/// The largest `|step . d_i|` for which [`Problem::step_small`] is used.
+const SMALL_STEP: f64 = 1e-3;
+
+/// `exp(a)` for `|a| <= SMALL_STEP` by its Taylor polynomial to degree 5: the remainder,
+/// `a^6 / 720`, is below 2e-21, far under the last bit.
+#[inline(always)]
+fn tilt<const FMA: bool>(a: f64) -> f64 {
+    let c = TAYLOR;
+    let p = madd::<FMA>(madd::<FMA>(madd::<FMA>(c[5], a, c[4]), a, c[3]), a, c[2]);
+    madd::<FMA>(madd::<FMA>(p, a, c[1]), a, c[0])
 }
 
 /// Values [`exp_lanes`] computes at once: enough independent chains to hide the latency of
@@ -516,20 +664,61 @@ struct Point {
 /// the hull of its colours (to the tolerance). `tolerance` is the largest colour error
 /// accepted, per component.
 pub fn solve(problem: &Problem, tolerance: f64) -> Option<Solution> {
+    let mut work = Workspace::default();
+    let end = solve_from(problem, tolerance, DVec3::ZERO, &mut work)?;
+    Some(Solution {
+        weights: std::mem::take(&mut work.exps),
+        residual: end.residual,
+        iterations: end.iterations,
+    })
+}
+
+/// The buffers of [`solve_from`], kept between solves so that a query allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    exps: Vec<f64>,
+    trial: Vec<f64>,
+}
+
+impl Workspace {
+    /// The weights of the last successful [`solve_from`], summing to 1.
+    pub fn weights(&self) -> &[f64] {
+        &self.exps
+    }
+}
+
+/// How a [`solve_from`] ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct End {
+    /// The multiplier `lambda` of the weights.
+    pub lambda: DVec3,
+    /// The colour error `sum w_i x_i - x` at the end.
+    pub residual: DVec3,
+    /// Newton steps taken.
+    pub iterations: usize,
+}
+
+/// [`solve`] from the multiplier `start` (any start converges: the dual is convex and every
+/// step is damped until it decreases it), with the weights left in `work`
+/// ([`Workspace::weights`]).
+pub fn solve_from(problem: &Problem, tolerance: f64, start: DVec3, work: &mut Workspace) -> Option<End> {
     let n = problem.len();
-    if n == 0 || problem.prior.iter().any(|p| p.is_nan() || *p <= 0.0) {
+    // The smallest prior, NaN if any is NaN: every prior must be positive.
+    let least = min_or_nan(&problem.prior);
+    if n == 0 || !start.is_finite() || least.is_nan() || least <= 0.0 {
         return None;
     }
-    let mut exps = Vec::with_capacity(n);
-    let mut trial = Vec::with_capacity(n);
-    let mut p = problem.evaluate(n, DVec3::ZERO, &mut exps);
+    let Workspace { exps, trial } = work;
+    let mut p =
+        if start == DVec3::ZERO { problem.evaluate_at_zero(exps) } else { problem.evaluate(n, start, exps) };
     // f never falls below log min pi while a minimiser exists.
-    let floor = problem.prior.iter().copied().fold(f64::INFINITY, f64::min).ln();
+    let floor = least.ln();
+    let mut reach = None;
     for iterations in 0..MAX_ITERATIONS {
         if p.g.abs().max_element() <= tolerance {
             let inv = 1.0 / p.z;
             exps.iter_mut().for_each(|w| *w *= inv);
-            return Some(Solution { weights: exps, residual: p.g, iterations });
+            return Some(End { lambda: p.lambda, residual: p.g, iterations });
         }
         if p.h.determinant().abs() <= 1e-300 {
             return None;
@@ -540,23 +729,31 @@ pub fn solve(problem: &Problem, tolerance: f64) -> Option<Solution> {
             return None;
         }
         if -slope < PURE_NEWTON {
-            p = problem.evaluate(n, p.lambda + step, &mut exps);
+            // Near the end the steps are tiny: the weights are tilted, not computed afresh.
+            let reach = *reach.get_or_insert_with(|| problem.reach());
+            p = if step.abs().dot(reach) <= SMALL_STEP {
+                problem.step_small(&p, step, exps)
+            } else {
+                problem.evaluate(n, p.lambda + step, exps)
+            };
             continue;
         }
         let mut t = 1.0;
         let mut next = None;
         for _ in 0..MAX_HALVINGS {
             let lambda = p.lambda + t * step;
-            let (f, z) = problem.value(n, lambda, &mut trial);
-            if f <= p.f + ARMIJO * t * slope {
-                next = Some(problem.derivatives(lambda, f, z, &trial));
+            let ceiling = p.f + ARMIJO * t * slope;
+            if let Some((f, z)) = problem.value(n, lambda, ceiling, trial)
+                && f <= ceiling
+            {
+                next = Some(problem.derivatives(lambda, f, z, trial));
                 break;
             }
             t *= 0.5;
         }
         let q = next?;
         // The trial's weights become the point's; the old buffer is reused.
-        std::mem::swap(&mut exps, &mut trial);
+        std::mem::swap(exps, trial);
         p = q;
         if p.f < floor - 1e-9 * floor.abs().max(1.0) {
             return None;
@@ -626,7 +823,7 @@ mod tests {
             let lambda = DVec3::new(3.0, -20.0, 7.5);
             let (mut e1, mut e2) = (Vec::new(), Vec::new());
             let (f1, z1) = p.value_with::<false>(n, lambda, &mut e1);
-            let (f2, z2) = p.value(n, lambda, &mut e2);
+            let (f2, z2) = p.value(n, lambda, f64::INFINITY, &mut e2).unwrap();
             assert_eq!(e1.len(), n);
             assert_eq!(e2.len(), n);
             assert!((f1 - f2).abs() < 1e-13 && (z1 / z2 - 1.0).abs() < 1e-13, "{n}: {f1} {f2}");
@@ -637,6 +834,28 @@ mod tests {
                 (p.derivatives_with::<false>(lambda, f1, z1, &e1), p.derivatives(lambda, f2, z2, &e2));
             assert!((a.g - b.g).abs().max_element() < 1e-13, "{n}: {} vs {}", a.g, b.g);
             assert!(a.h.abs_diff_eq(b.h, 1e-13), "{n}: {} vs {}", a.h, b.h);
+        }
+    }
+
+    #[test]
+    fn a_small_step_tilts_the_weights_as_computing_them_afresh_would() {
+        let mut rng = crate::random::SplitMix64::new(5);
+        for n in [1, 7, 40] {
+            let mut p = Problem::default();
+            for _ in 0..n {
+                let d = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) - 0.5;
+                p.push(d, 0.1 + rng.next_f64());
+            }
+            let lambda = DVec3::new(3.0, -20.0, 7.5);
+            let mut e = Vec::new();
+            let start = p.evaluate(n, lambda, &mut e);
+            let step = DVec3::new(1e-3, -5e-4, 2e-4);
+            assert!(step.abs().dot(p.reach()) <= SMALL_STEP);
+            let tilted = p.step_small(&start, step, &mut e);
+            let fresh = p.evaluate(n, lambda + step, &mut Vec::new());
+            assert!((tilted.f - fresh.f).abs() < 1e-14, "{n}: {} vs {}", tilted.f, fresh.f);
+            assert!((tilted.g - fresh.g).abs().max_element() < 1e-14, "{n}: {} vs {}", tilted.g, fresh.g);
+            assert!(tilted.h.abs_diff_eq(fresh.h, 1e-14), "{n}");
         }
     }
 

@@ -351,6 +351,9 @@ impl Tier {
         d2: &mut Vec<f64>,
     ) {
         let c = self.c * factor;
+        if search == Search::Index && self.points.len() <= SCAN_AT_MOST {
+            return self.neighbours_in_one_pass(q, scale, c, out, nearest, d2);
+        }
         let (s2, known) = match scale {
             Scale::Kth => (self.kth2(q, self.k, search), 0.0),
             Scale::Smooth => {
@@ -378,18 +381,87 @@ impl Tier {
         };
         // A query on top of k coincident colours still gets a radius that holds them.
         let r2 = (c * c * s2).max(f64::MIN_POSITIVE);
-        if r2 <= known {
-            // Every colour within r is already in hand.
-            out.retain(|e| e.1 < r2);
-        } else {
+        if r2 > known {
             self.within(q, r2, search, out);
         }
-        let inv = 1.0 / r2;
-        for e in out.iter_mut() {
-            e.1 *= inv;
-        }
+        // Every colour within r is in hand: those kept, scaled to `t^2`.
+        keep_within(out, r2);
     }
 }
+
+impl Tier {
+    /// [`Tier::neighbours`] of a tier small enough that most of its colours take part (the
+    /// surface tier: some 100 of its 127 around a colour of the hull): every distance once, in
+    /// one pass, instead of one traversal for the scale and another for the radius that reach
+    /// nearly every colour anyway. The same distances as the index's, so the same answers.
+    fn neighbours_in_one_pass(
+        &self,
+        q: DVec3,
+        scale: Scale,
+        c: f64,
+        out: &mut Vec<(u32, f64)>,
+        nearest: &mut Vec<f64>,
+        d2: &mut Vec<f64>,
+    ) {
+        out.clear();
+        out.extend(self.points.iter().enumerate().map(|(i, p)| (i as u32, q.distance_squared(*p))));
+        // The k smallest, ascending, by insertion: few of the distances after the first k
+        // enter the list.
+        let smallest = |k: usize, nearest: &mut Vec<f64>| {
+            let k = k.clamp(1, out.len());
+            nearest.clear();
+            for &(_, d2) in out.iter() {
+                if nearest.len() == k {
+                    if d2 >= nearest[k - 1] {
+                        continue;
+                    }
+                    nearest.pop();
+                }
+                nearest.push(d2);
+                let mut at = nearest.len() - 1;
+                while at > 0 && nearest[at - 1] > d2 {
+                    nearest[at] = nearest[at - 1];
+                    at -= 1;
+                }
+                nearest[at] = d2;
+            }
+        };
+        let s2 = match scale {
+            Scale::Kth => {
+                smallest(self.k, nearest);
+                nearest.last().copied().unwrap_or(0.0)
+            }
+            Scale::Smooth => {
+                // As in `neighbours`.
+                let spread = 2.2 * 2.2;
+                smallest(2 * self.k, nearest);
+                let bound = spread * nearest.last().copied().unwrap_or(0.0);
+                // Every colour, not only those nearer than the bound: the scale's sums leave
+                // out those beyond its start, which lies within the bound, and the bound
+                // holds the 2k nearest, more than k, so that the outcome is the same.
+                smooth_scale2(out, self.k as f64, bound, nearest, d2)
+            }
+        };
+        keep_within(out, (c * c * s2).max(f64::MIN_POSITIVE));
+    }
+}
+
+/// Keeps the colours of `found` nearer than `sqrt(r2)`, their squared distances divided by
+/// `r2`. Without branches, as in the index's leaves: whether a colour near the radius is
+/// inside is as good as random to a branch predictor.
+fn keep_within(found: &mut Vec<(u32, f64)>, r2: f64) {
+    let inv = 1.0 / r2;
+    let mut len = 0;
+    for i in 0..found.len() {
+        let e = found[i];
+        found[len] = (e.0, e.1 * inv);
+        len += (e.1 < r2) as usize;
+    }
+    found.truncate(len);
+}
+
+/// Tiers of at most this many colours are searched by [`Tier::neighbours_in_one_pass`].
+const SCAN_AT_MOST: usize = 256;
 
 /// The squared scale `s^2` with `sum_i (1 - d_i^2 / s^2)_+^3 = k` over the squared distances
 /// `found` (every colour nearer than `sqrt(bound)`, where the sum is at least `k`), of which
@@ -403,26 +475,63 @@ fn smooth_scale2(found: &[(u32, f64)], k: f64, bound: f64, nearest: &[f64], d2: 
         return bound.max(f64::MIN_POSITIVE);
     }
     let start = climb(nearest, k, 1.0 / bound);
-    // The distances contiguous, so that each iteration's sums vectorise.
+    // The distances contiguous, so that each iteration's sums vectorise, and only those that
+    // count: the climb only raises `u`, so a colour with `d2 u >= 1` at the start adds
+    // exactly 0 to every sum from there on.
     d2.clear();
-    d2.extend(found.iter().map(|e| e.1));
-    1.0 / climb(d2, k, start)
+    d2.resize(found.len(), 0.0);
+    let mut len = 0;
+    for e in found {
+        // Without branches: whether a colour is inside is as good as random.
+        d2[len] = e.1;
+        len += (e.1 * start < 1.0) as usize;
+    }
+    d2.truncate(len);
+    // The first steps raise u the most: after each, the colours they pass are left out too,
+    // where there are enough for that pass to pay.
+    let mut u = start;
+    for _ in 0..if d2.len() > 96 { 2 } else { 0 } {
+        let (next, done) = climb_by(d2, k, u, 1);
+        if done {
+            return 1.0 / next;
+        }
+        u = next;
+        keep_below(d2, u);
+    }
+    1.0 / climb(d2, k, u)
+}
+
+/// Keeps the squared distances `d2` with `d2 u < 1`, those that add to the count at `u` and
+/// beyond. Without branches: whether a colour is inside is as good as random.
+fn keep_below(d2: &mut Vec<f64>, u: f64) {
+    let mut len = 0;
+    for i in 0..d2.len() {
+        let d = d2[i];
+        d2[len] = d;
+        len += (d * u < 1.0) as usize;
+    }
+    d2.truncate(len);
 }
 
 /// Newton's method for the `u` with `sum_i (1 - d2_i u)_+^3 = k`, from `u` (below it).
-fn climb(d2: &[f64], k: f64, mut u: f64) -> f64 {
-    for _ in 0..60 {
+fn climb(d2: &[f64], k: f64, u: f64) -> f64 {
+    climb_by(d2, k, u, 60).0
+}
+
+/// [`climb`] of at most `steps` steps, and whether it stopped before.
+fn climb_by(d2: &[f64], k: f64, mut u: f64, steps: usize) -> (f64, bool) {
+    for _ in 0..steps {
         let (f, df) = count_and_slope(d2, u);
         if df.is_nan() || df >= 0.0 {
-            break;
+            return (u, true);
         }
         let step = (f - k) / df;
         u -= step;
         if step.abs() <= 1e-15 * u {
-            break;
+            return (u, true);
         }
     }
-    u
+    (u, false)
 }
 
 /// `sum_i t_i^3` and its derivative in `u`, `-3 sum_i d2_i t_i^2`, with `t_i = (1 - d2_i u)_+`.
@@ -483,6 +592,7 @@ struct Scratch {
     found: Vec<(u32, f64)>,
     nearest: Vec<f64>,
     d2: Vec<f64>,
+    work: dual::Workspace,
 }
 
 impl Scratch {
@@ -491,14 +601,18 @@ impl Scratch {
         self.problem.clear();
     }
 
-    /// The blend of the candidates with `weights`.
-    fn blend(&self, weights: &[f64]) -> Vec<Contribution> {
-        self.ids
-            .iter()
-            .zip(weights)
-            .filter(|e| *e.1 > 0.0)
-            .map(|(&index, &weight)| Contribution { index, weight, corner: None })
-            .collect()
+    /// The blend of the candidates with the weights of the last solve.
+    fn blend(&self) -> Vec<Contribution> {
+        let weights = self.work.weights();
+        let mut blend = Vec::with_capacity(weights.iter().filter(|w| **w > 0.0).count());
+        blend.extend(
+            self.ids.iter().zip(weights).filter(|e| *e.1 > 0.0).map(|(&index, &weight)| Contribution {
+                index,
+                weight,
+                corner: None,
+            }),
+        );
+        blend
     }
 }
 
@@ -596,9 +710,8 @@ impl Maxent {
                         self.gather(s, q, x, factor, weight, search, scratch);
                     }
                 }
-                let solution = dual::solve(&scratch.problem, tolerance);
-                if let Some(sol) = solution {
-                    return Some((step, scratch.blend(&sol.weights)));
+                if dual::solve_from(&scratch.problem, tolerance, DVec3::ZERO, &mut scratch.work).is_some() {
+                    return Some((step, scratch.blend()));
                 }
             }
             None
@@ -627,14 +740,12 @@ impl Maxent {
         c: &mut Scratch,
     ) {
         tier.neighbours(q, self.options.scale, factor, search, &mut c.found, &mut c.nearest, &mut c.d2);
-        c.ids.reserve(c.found.len());
-        for &(pos, t2) in &c.found {
-            let prior = weight * self.options.kernel.eval2(t2);
-            if prior > 0.0 {
-                c.ids.push(tier.ids[pos as usize] as usize);
-                c.problem.push(tier.xyz[pos as usize] - x, prior);
-            }
-        }
+        let kernel = self.options.kernel;
+        let items = c.found.iter().map(|&(pos, t2)| {
+            let pos = pos as usize;
+            (tier.ids[pos] as usize, tier.xyz[pos] - x, weight * kernel.eval2(t2))
+        });
+        c.problem.extend_positive(&mut c.ids, items);
     }
 
     fn answer(&self, xyz: Xyz, step: Step, blend: Vec<Contribution>) -> Answer {
