@@ -131,8 +131,11 @@ impl Spd {
     /// The values at a path's wavelengths.
     #[inline]
     pub fn sample(&self, wl: &Wavelengths) -> Sampled {
-        let lo = Vec4::from_array(wl.index.map(|j| self.values[j]));
-        let hi = Vec4::from_array(wl.index.map(|j| self.values[j + 1]));
+        // The clamp (a no-op: indices are below SAMPLES - 1) lets the compiler drop the
+        // eight bounds checks.
+        let index = wl.index.map(|j| j.min(SAMPLES - 2));
+        let lo = Vec4::from_array(index.map(|j| self.values[j]));
+        let hi = Vec4::from_array(index.map(|j| self.values[j + 1]));
         lo + wl.fraction * (hi - lo)
     }
 
