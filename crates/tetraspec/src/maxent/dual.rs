@@ -24,7 +24,10 @@
 //! it is small (there the change of `f` is below its rounding, and a line search on `f` would
 //! stall). It stops when the colour error is below the tolerance, so that the blend's colour
 //! is exact to rounding, and gives up, reporting no solution, when the Hessian is singular
-//! (the colours are coplanar), the step cannot decrease `f`, `f` falls below
+//! (the colours are coplanar), no step decreases `f` (where the Newton step does not, because
+//! rounding left a nearly singular Hessian indefinite or the step is too long for the line
+//! search's halvings, the Hessian is shifted by multiples of the identity, `H + mu I` with `mu`
+//! from 1e-12 to 1 times its mean diagonal, before giving up), `f` falls below
 //! `log min_i pi_i` (impossible with a minimiser: `f(lambda*)` is `log sum pi` less a relative
 //! entropy of at most `log (sum pi / min pi)`, so `x` is outside the hull), or the iterations
 //! run out.
@@ -723,35 +726,56 @@ pub fn solve_from(problem: &Problem, tolerance: f64, start: DVec3, work: &mut Wo
         if p.h.determinant().abs() <= 1e-300 {
             return None;
         }
-        let step = -(p.h.inverse() * p.g);
-        let slope = p.g.dot(step);
-        if !step.is_finite() || slope.is_nan() || slope >= 0.0 {
-            return None;
-        }
-        if -slope < PURE_NEWTON {
+        let newton = -(p.h.inverse() * p.g);
+        let slope = p.g.dot(newton);
+        if newton.is_finite() && slope < 0.0 && -slope < PURE_NEWTON {
             // Near the end the steps are tiny: the weights are tilted, not computed afresh.
             let reach = *reach.get_or_insert_with(|| problem.reach());
-            p = if step.abs().dot(reach) <= SMALL_STEP {
-                problem.step_small(&p, step, exps)
+            p = if newton.abs().dot(reach) <= SMALL_STEP {
+                problem.step_small(&p, newton, exps)
             } else {
-                problem.evaluate(n, p.lambda + step, exps)
+                problem.evaluate(n, p.lambda + newton, exps)
             };
             continue;
         }
-        let mut t = 1.0;
-        let mut next = None;
-        for _ in 0..MAX_HALVINGS {
-            let lambda = p.lambda + t * step;
-            let ceiling = p.f + ARMIJO * t * slope;
-            if let Some((f, z)) = problem.value(n, lambda, ceiling, trial)
-                && f <= ceiling
-            {
-                next = Some(problem.derivatives(lambda, f, z, trial));
-                break;
+        // The Newton step, damped by the line search. A direction only colours of tiny prior
+        // reach (surface spectra, prior 1e-8) can make the Hessian so ill-conditioned that
+        // rounding leaves it indefinite (the step climbs) or the step so long that no halving
+        // descends: then the Hessian is shifted toward a multiple of the identity, more each
+        // time, until a step descends.
+        let scale = (p.h.x_axis.x + p.h.y_axis.y + p.h.z_axis.z) / 3.0;
+        let mut shift = 0.0;
+        let q = loop {
+            let step = if shift == 0.0 {
+                newton
+            } else {
+                -((p.h + DMat3::from_diagonal(DVec3::splat(shift))).inverse() * p.g)
+            };
+            let slope = p.g.dot(step);
+            let mut next = None;
+            if step.is_finite() && slope < 0.0 {
+                let mut t = 1.0;
+                for _ in 0..MAX_HALVINGS {
+                    let lambda = p.lambda + t * step;
+                    let ceiling = p.f + ARMIJO * t * slope;
+                    if let Some((f, z)) = problem.value(n, lambda, ceiling, trial)
+                        && f <= ceiling
+                    {
+                        next = Some(problem.derivatives(lambda, f, z, trial));
+                        break;
+                    }
+                    t *= 0.5;
+                }
             }
-            t *= 0.5;
-        }
-        let q = next?;
+            if let Some(q) = next {
+                break q;
+            }
+            shift = if shift == 0.0 { 1e-12 * scale } else { shift * 100.0 };
+            // A NaN scale ends it too.
+            if shift > scale || shift.is_nan() {
+                return None;
+            }
+        };
         // The trial's weights become the point's; the old buffer is reused.
         std::mem::swap(exps, trial);
         p = q;
@@ -920,5 +944,106 @@ mod tests {
             }
             last = Some(s.weights);
         }
+    }
+
+    /// The reference the solver is held to: Newton's method on the dual as the module docs
+    /// state it, every weight from the library's `exp` at every step, the 3x3 system solved
+    /// densely, a plain backtracking line search; none of the solver's shortcuts (vector
+    /// passes, early-stopped trials, the first point without exponentials, tilted weights).
+    fn reference_weights(points: &[DVec3], prior: &[f64], x: DVec3) -> Option<Vec<f64>> {
+        let d: Vec<DVec3> = points.iter().map(|p| *p - x).collect();
+        let at = |lambda: DVec3| {
+            let m = d.iter().map(|d| lambda.dot(*d)).fold(f64::NEG_INFINITY, f64::max);
+            let e: Vec<f64> = d.iter().zip(prior).map(|(d, p)| p * (lambda.dot(*d) - m).exp()).collect();
+            let z: f64 = e.iter().sum();
+            (m + z.ln(), e.iter().map(|e| e / z).collect::<Vec<f64>>())
+        };
+        let mut lambda = DVec3::ZERO;
+        for _ in 0..2000 {
+            let (f, w) = at(lambda);
+            let g: DVec3 = w.iter().zip(&d).map(|(w, d)| *w * *d).sum();
+            if g.abs().max_element() < 1e-13 {
+                return Some(w);
+            }
+            let mut h = DMat3::ZERO;
+            for (w, d) in w.iter().zip(&d) {
+                h += DMat3::from_cols(*d * d.x, *d * d.y, *d * d.z) * *w;
+            }
+            h -= DMat3::from_cols(g * g.x, g * g.y, g * g.z);
+            let mut step = -(h.inverse() * g);
+            let mut slope = g.dot(step);
+            if !(step.is_finite() && slope < 0.0) {
+                // Rounding left the Hessian indefinite: steepest descent instead.
+                step = -g;
+                slope = -g.length_squared();
+            }
+            let mut t = 1.0;
+            // Near the end the decrease is below f's rounding: full steps there.
+            while -slope > 1e-12 && at(lambda + t * step).0 > f + 1e-4 * t * slope && t > 1e-12 {
+                t *= 0.5;
+            }
+            lambda += t * step;
+        }
+        None
+    }
+
+    #[test]
+    fn the_solver_agrees_with_a_plain_reference_newton_method() {
+        let mut rng = crate::random::SplitMix64::new(41);
+        for n in [4, 5, 9, 17, 64, 173, 347] {
+            for _ in 0..20 {
+                let points: Vec<DVec3> =
+                    (0..n).map(|_| DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64())).collect();
+                // Priors as the blend makes them: kernel values in (0, 1], and a quarter at the
+                // surface tier's tiny factor.
+                let prior: Vec<f64> = (0..n)
+                    .map(|i| {
+                        let k = (1.0 - rng.next_f64().powi(2)).powi(3).max(1e-6);
+                        if i % 4 == 3 { 1e-8 * k } else { k }
+                    })
+                    .collect();
+                // Inside the hull (every barycentric weight at least about 1 / (20 n)): a random
+                // convex blend of the points, pulled toward some of them so that targets lie where
+                // the weights are far from the prior.
+                let raw: Vec<f64> = (0..n).map(|_| 0.05 + rng.next_f64().powi(4)).collect();
+                let total: f64 = raw.iter().sum();
+                let x: DVec3 = raw.iter().zip(&points).map(|(r, p)| *p * (*r / total)).sum();
+                assert!(compare(&points, &prior, x), "the reference converges");
+            }
+        }
+        // Targets the tiny priors must carry (as the surface spectra carry a colour outside the
+        // measured ones' hull): the Hessian at the start is nearly singular.
+        let mut answered = 0;
+        for n in [4, 5, 6] {
+            for _ in 0..300 {
+                let points: Vec<DVec3> =
+                    (0..n).map(|_| DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64())).collect();
+                let prior: Vec<f64> =
+                    (0..n)
+                        .map(|i| {
+                            if i % 2 == 1 {
+                                1e-8 * rng.next_f64().max(1e-3)
+                            } else {
+                                rng.next_f64().max(1e-3)
+                            }
+                        })
+                        .collect();
+                let raw: Vec<f64> = (0..n).map(|_| 0.02 + rng.next_f64()).collect();
+                let total: f64 = raw.iter().sum();
+                let x: DVec3 = raw.iter().zip(&points).map(|(r, p)| *p * (*r / total)).sum();
+                answered += compare(&points, &prior, x) as usize;
+            }
+        }
+        // The plain reference stalls on some (near-flat sets need a huge lambda).
+        assert!(answered > 800, "{answered}");
+    }
+
+    /// Whether the reference answers; where it does, the solver must answer the same.
+    fn compare(points: &[DVec3], prior: &[f64], x: DVec3) -> bool {
+        let Some(reference) = reference_weights(points, prior, x) else { return false };
+        let fast = check(points, prior, x);
+        let worst = fast.weights.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-9, "{} colours: weights differ by {worst:e}", points.len());
+        true
     }
 }
