@@ -39,7 +39,7 @@ use glam::DVec3;
 use crate::base::{BaseSet, SourceKind};
 use crate::cie::Colorimeter;
 use crate::color::{RgbSpace, Xyz};
-use crate::construct::index::OctantIndex;
+use crate::construct::index::{OctantIndex, insert_smallest};
 use crate::construct::{ConstructionSpace, Search, SpaceMap, Upsampler};
 use crate::error::{Error, Result};
 use crate::methods::{
@@ -411,19 +411,7 @@ impl Tier {
             let k = k.clamp(1, out.len());
             nearest.clear();
             for &(_, d2) in out.iter() {
-                if nearest.len() == k {
-                    if d2 >= nearest[k - 1] {
-                        continue;
-                    }
-                    nearest.pop();
-                }
-                nearest.push(d2);
-                let mut at = nearest.len() - 1;
-                while at > 0 && nearest[at - 1] > d2 {
-                    nearest[at] = nearest[at - 1];
-                    at -= 1;
-                }
-                nearest[at] = d2;
+                insert_smallest(nearest, k, d2);
             }
         };
         let s2 = match scale {

@@ -397,20 +397,7 @@ impl OctantIndex {
                 let from = out.len();
                 self.scan_leaf(leaf, p, limit, out);
                 for &(_, d2) in &out[from..] {
-                    if top.len() < k || d2 < top[k - 1] {
-                        // Insertion into the short sorted list in place, without the calls of
-                        // `Vec::insert` (after ties, as a `partition_point` on `<=` would).
-                        if top.len() == k {
-                            top.pop();
-                        }
-                        top.push(d2);
-                        let mut at = top.len() - 1;
-                        while at > 0 && top[at - 1] > d2 {
-                            top[at] = top[at - 1];
-                            at -= 1;
-                        }
-                        top[at] = d2;
-                    }
+                    insert_smallest(top, k, d2);
                 }
                 if top.len() == k {
                     limit = factor * top[k - 1];
@@ -541,6 +528,25 @@ fn could_improve(node: &Aabb, p: DVec3, best: &[f64; 8]) -> bool {
         | (pp + pz < best[7])
 }
 
+/// Keeps in `top` the `k` (at least 1) smallest squared distances seen so far, ascending:
+/// `d2` goes in if it is among them, after any equal ones (as a `partition_point` on `<=`
+/// would put it), by insertion in place, without the calls of `Vec::insert`.
+#[inline]
+pub(crate) fn insert_smallest(top: &mut Vec<f64>, k: usize, d2: f64) {
+    if top.len() == k {
+        if d2 >= top[k - 1] {
+            return;
+        }
+        top.pop();
+    }
+    top.push(d2);
+    let mut at = top.len() - 1;
+    while at > 0 && top[at - 1] > d2 {
+        top[at] = top[at - 1];
+        at -= 1;
+    }
+    top[at] = d2;
+}
 #[cfg(test)]
 mod tests {
     use super::*;
