@@ -1,5 +1,5 @@
 //! Rendering an image, or a part of one: tiles in parallel (rayon), every sample of every
-//! pixel with its own random stream ([`Sampler::for_sample`]).
+//! pixel with its own random stream ([`PixelStreams`]).
 //!
 //! A [`Part`] is a rectangle of the image's pixels and a range of sample indices. Pixel `p`'s
 //! value is the mean of its samples' estimates, and each estimate depends only on the scene,
@@ -22,7 +22,7 @@ use rayon::prelude::*;
 
 use crate::film::{Bands, Image, PixelBounds, PixelSum, Splats};
 use crate::integrator::{Integrator, bdpt, radiance};
-use crate::sampler::{PixelStreams, Sampler};
+use crate::sampler::PixelStreams;
 use crate::scene::{Accelerated, BruteForce, Scene, Trace};
 use crate::spectral::{Cmf, Wavelengths};
 
@@ -178,8 +178,8 @@ fn render_tile<T: Trace, const BDPT: bool>(
     for y in ys {
         for x in xs.clone() {
             let index = (y * width + x) as u64;
-            let shift = Sampler::pixel_shift(seed, index);
             let streams = PixelStreams::new(seed, index);
+            let shift = streams.shift();
             let mut sum = PixelSum::new(bands);
             for s in samples.clone() {
                 let mut sampler = streams.sample(u64::from(s));

@@ -40,6 +40,13 @@ impl PixelStreams {
         PixelStreams { key: mix(mix(seed) ^ pixel), pixel }
     }
 
+    /// The pixel's shift of its stratified hero wavelengths (a Cranley-Patterson rotation),
+    /// in [0, 1): the same for every sample of the pixel, so that the strata of its samples
+    /// are those of the full render whichever samples are rendered.
+    pub fn shift(&self) -> f32 {
+        Sampler { rng: Pcg32::new(mix(self.key ^ u64::MAX), 0xda3e_39cb_94b9_5bdb) }.uniform()
+    }
+
     /// The generator of sample `sample`: [`Sampler::for_sample`] of this pixel.
     #[inline]
     pub fn sample(&self, sample: u64) -> Sampler {
@@ -63,14 +70,6 @@ impl Sampler {
     /// ```
     pub fn for_sample(seed: u64, pixel: u64, sample: u64) -> Self {
         PixelStreams::new(seed, pixel).sample(sample)
-    }
-
-    /// The pixel's shift of its stratified hero wavelengths (a Cranley-Patterson rotation),
-    /// in [0, 1): the same for every sample of the pixel, so that the strata of its samples
-    /// are those of the full render whichever samples are rendered.
-    pub fn pixel_shift(seed: u64, pixel: u64) -> f32 {
-        Sampler { rng: Pcg32::new(mix(PixelStreams::new(seed, pixel).key ^ u64::MAX), 0xda3e_39cb_94b9_5bdb) }
-            .uniform()
     }
 
     /// A uniform number in [0, 1).
@@ -158,7 +157,7 @@ mod tests {
     #[test]
     fn pixel_shifts_are_uniform() {
         let n = 20_000;
-        let mean: f64 = (0..n).map(|p| Sampler::pixel_shift(3, p) as f64).sum::<f64>() / n as f64;
+        let mean: f64 = (0..n).map(|p| PixelStreams::new(3, p).shift() as f64).sum::<f64>() / n as f64;
         assert!((mean - 0.5).abs() < 0.01, "{mean}");
     }
 }
